@@ -24,6 +24,10 @@ struct SyntheticWorld {
   std::vector<Eigen::Vector3d> landmarks;
   std::vector<int> generation;  // track generation per landmark: a lost track restarts with a new id
   double track_loss_probability = 0.1;  // per frame, as a KLT tracker loses features
+  // Frame-to-frame KLT drift: each track's pixel offset is a random walk with this step per
+  // frame and axis (px), restarting at zero with a new track.
+  double drift_px_per_frame = 0.0;
+  std::vector<Eigen::Vector2d> drift;  // current offset per landmark, px
 
   explicit SyntheticWorld(std::mt19937& rng, int n_landmarks = 400) {
     R_CtoI << 0, 0, 1, -1, 0, 0, 0, -1, 0;
@@ -38,6 +42,7 @@ struct SyntheticWorld {
       }
     }
     generation.assign(landmarks.size(), 0);
+    drift.assign(landmarks.size(), Eigen::Vector2d::Zero());
   }
 
   // Motion time: t until t_stop, then slowing down (d/dt = exp(-s^2/2)) to a halt.
@@ -98,9 +103,15 @@ struct SyntheticWorld {
       if (p_FinC.z() < 0.5) continue;
       const Eigen::Vector2d uv = p_FinC.head<2>() / p_FinC.z();
       if (std::abs(uv.x() * focal) > 376.0 || std::abs(uv.y() * focal) > 240.0) continue;
-      if (u(rng) < track_loss_probability) ++generation[j];
+      if (u(rng) < track_loss_probability) {
+        ++generation[j];
+        drift[j].setZero();
+      } else if (drift_px_per_frame > 0.0) {
+        drift[j] += drift_px_per_frame * Eigen::Vector2d(n(rng), n(rng));
+      }
       const TrackId id = static_cast<TrackId>(j) * 100000u + static_cast<TrackId>(generation[j]);
-      f.features.emplace_back(id, uv + Eigen::Vector2d(n(rng), n(rng)) * pixel_sigma / focal);
+      const Eigen::Vector2d noise_px = Eigen::Vector2d(n(rng), n(rng)) * pixel_sigma + drift[j];
+      f.features.emplace_back(id, uv + noise_px / focal);
     }
     return f;
   }

@@ -21,6 +21,9 @@ struct RunOptions {
   double blank_from = -1.0, blank_to = -1.0;  // frames without features
   double gap_from = -1.0, gap_to = -1.0;      // no IMU samples
   double past_frame_at = -1.0;                // inject a frame 5 s in the past
+  double track_loss_probability = 0.1;        // per frame
+  double drift_px_per_frame = 0.0;            // KLT-like random-walk drift of each track
+  double pixel_sigma = 1.0;                   // white noise of each observation, px
   int seed = 7;
 };
 
@@ -39,6 +42,8 @@ RunResult run(Estimator& est, const RunOptions& o) {
   test::SyntheticWorld world(rng);
   world.dt_CtoI = o.true_dt_CtoI;
   world.t_stop = o.t_stop;
+  world.track_loss_probability = o.track_loss_probability;
+  world.drift_px_per_frame = o.drift_px_per_frame;
   const ImuNoise noise;
   const Eigen::Vector3d b_g(0.002, -0.001, 0.0015), b_a(0.02, -0.01, 0.015);
   RunResult r;
@@ -51,7 +56,7 @@ RunResult run(Estimator& est, const RunOptions& o) {
     while (next_frame * 0.1 + 0.013 <= t) {
       const double t_cam = next_frame * 0.1 + 0.013;
       ++next_frame;
-      FeatureFrame f = world.frame(t_cam, 1.0, rng);
+      FeatureFrame f = world.frame(t_cam, o.pixel_sigma, rng);
       if (t_cam >= o.blank_from && t_cam < o.blank_to) f.features.clear();
       if (o.past_frame_at > 0 && std::abs(t_cam - o.past_frame_at) < 0.05) {
         FeatureFrame old = world.frame(t_cam - 5.0, 1.0, rng);
@@ -108,6 +113,31 @@ TEST(EstimatorEndToEnd, TracksTheSyntheticRoomConsistently) {
   const auto fast = est.imu_rate_pose();
   ASSERT_TRUE(fast.has_value());
   EXPECT_NEAR(fast->t, est.propagator().newest_time(), 1e-9);
+}
+
+double nees_rot(const RunResult& r) { return r.sum_nees_rot / r.nees_count; }
+double nees_pos(const RunResult& r) { return r.sum_nees_pos / r.nees_count; }
+
+// Regression (docs/vio-tuning.md): long KLT tracks drift like a random walk, which a SLAM point
+// (a fixed 3-D point seen with white noise) only fits over a bounded lifetime. Without the
+// bound the filter grows overconfident with drifting long tracks; with it it stays consistent.
+TEST(EstimatorEndToEnd, SlamPointLifetimeKeepsDriftingLongTracksConsistent) {
+  RunOptions o;
+  o.duration = 40.0;
+  o.track_loss_probability = 0.01;  // long tracks, as in the simulator's room
+  o.drift_px_per_frame = 0.4;  // on top of 0.3 px white noise, the filter assumes 1 px
+  o.pixel_sigma = 0.3;
+  EstimatorConfig bounded = test_config(), unbounded = test_config();
+  unbounded.camera.max_slam_updates = 1000000;
+  Estimator a(bounded), b(unbounded);
+  const RunResult ra = run(a, o), rb = run(b, o);
+  std::printf("drifting tracks 40 s: NEES rot/pos %.2f / %.2f with max_slam_updates %d, "
+              "%.2f / %.2f unbounded\n", nees_rot(ra), nees_pos(ra), bounded.camera.max_slam_updates,
+              nees_rot(rb), nees_pos(rb));
+  EXPECT_TRUE(ra.all_finite);
+  EXPECT_LT(nees_rot(ra), 6.0);
+  EXPECT_LT(nees_pos(ra), 6.0);
+  EXPECT_GT(nees_rot(rb) + nees_pos(rb), 1.5 * (nees_rot(ra) + nees_pos(ra)));
 }
 
 TEST(EstimatorEndToEnd, FeatureVelocityTimeOffsetModelTracksToo) {

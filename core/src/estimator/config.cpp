@@ -60,6 +60,7 @@ std::vector<Field> schema(EstimatorConfig& c) {
   f.push_back({"camera.focal_length_px", &c.camera.focal_length_px, 1, 1e5, "px", "for the normalized noise"});
   f.push_back({"camera.max_clones", &c.camera.max_clones, 2, 100, "-", "sliding window length"});
   f.push_back({"camera.max_slam_points", &c.camera.max_slam_points, 0, 1000, "-", "SLAM points in the state"});
+  f.push_back({"camera.max_slam_updates", &c.camera.max_slam_updates, 1, 1000000, "-", "updates before a SLAM point is retired"});
   f.push_back({"camera.max_msckf_features", &c.camera.max_msckf_features, 0, 10000, "-", "MSCKF features per update"});
   f.push_back({"camera.chi2_multiplier", &c.camera.chi2_multiplier, 0.1, 100, "-", "scales the 95% threshold"});
   f.push_back({"camera.time_offset_model", &c.camera.time_offset_model, 0, 0, "-", "clone_jacobian | feature_velocity"});

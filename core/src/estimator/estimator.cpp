@@ -54,6 +54,7 @@ Estimator::Estimator(const EstimatorConfig& config)
   const CameraConfig& cam = config.camera;
   visual_options_.max_clones = cam.max_clones;
   visual_options_.max_slam_points = cam.max_slam_points;
+  visual_options_.max_slam_updates = cam.max_slam_updates;
   visual_options_.points.chi2_multiplier = cam.chi2_multiplier;
   visual_options_.points.max_msckf_features = cam.max_msckf_features;
   visual_options_.points.measurement.sigma_normalized = cam.pixel_noise_px / cam.focal_length_px;

@@ -118,6 +118,7 @@ PointUpdateStats slam_update(State& state, const FeatureDatabase& db, double t,
                              const PointUpdateOptions& options) {
   PointUpdateStats stats;
   std::vector<LinearizedMeasurement> parts;
+  std::vector<std::uint64_t> used;
   for (const auto& [id, point] : state.slam_points) {
     const FeatureTrack* track = db.find(id);
     if (track == nullptr) continue;
@@ -145,12 +146,14 @@ PointUpdateStats slam_update(State& state, const FeatureDatabase& db, double t,
       continue;
     }
     parts.push_back(std::move(m));
+    used.push_back(id);
     ++stats.used;
   }
   if (parts.empty()) return stats;
   LinearizedMeasurement all = stack(parts);
   stats.rows = all.rows();
   ekf_update(state, all);
+  for (std::uint64_t id : used) ++state.slam_points.at(id).updates;
   return stats;
 }
 

@@ -54,7 +54,12 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
   std::vector<std::uint64_t> lost;
   for (const auto& [id, point] : state.slam_points) {
     const FeatureTrack* track = db.find(id);
-    if (track == nullptr || track->at(t_frame, cam) == nullptr) lost.push_back(id);
+    if (track == nullptr || track->at(t_frame, cam) == nullptr) {
+      lost.push_back(id);
+    } else if (point.updates >= options.max_slam_updates) {
+      lost.push_back(id);  // its track restarts as a new one from the next frame on
+      ++stats.slam_retired;
+    }
   }
   for (std::uint64_t id : lost) remove_point(state, id);
   db.remove_tracks(lost);

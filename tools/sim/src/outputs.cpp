@@ -161,10 +161,7 @@ std::string estimator_config_yaml(const Scenario& s) {
   out << YAML::Key << "pixel_noise_px" << YAML::Value << c.pixel_noise_px;
   out << YAML::Key << "focal_length_px" << YAML::Value << 0.5 * (s.initial.intrinsics.fx + s.initial.intrinsics.fy);
   out << YAML::Key << "max_clones" << YAML::Value << 11 << YAML::Comment("Table I");
-  // MSCKF only: with Table I's 12 SLAM points the filter is overconfident on these recordings
-  // (V1_01, 4 seeds: NEES 10 / 13, ATE 0.032 m 0.39 deg; without: 2.3 / 2.5, 0.017 m 0.15 deg;
-  // docs/vio-tuning.md).
-  out << YAML::Key << "max_slam_points" << YAML::Value << 0 << YAML::Comment("Table I: 12, see docs/vio-tuning.md");
+  out << YAML::Key << "max_slam_points" << YAML::Value << 12 << YAML::Comment("Table I (simulation)");
   out << YAML::EndMap;
 
   out << YAML::Key << "lidar" << YAML::Value << YAML::BeginMap;

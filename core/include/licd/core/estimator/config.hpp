@@ -34,6 +34,7 @@ struct CameraConfig {
   double focal_length_px = 460.0;       // converts pixel noise into normalized coordinates
   int max_clones = 11;                  // sliding window length
   int max_slam_points = 12;             // simulation 12, real platform 20
+  int max_slam_updates = 20;            // lifetime of a SLAM point (KLT drift, docs/vio-tuning.md)
   int max_msckf_features = 60;          // MSCKF features per update
   double chi2_multiplier = 1.0;         // scales the 95% chi-square threshold
   TimeOffsetModel time_offset_model = TimeOffsetModel::kCloneJacobian;

@@ -63,6 +63,7 @@ struct Clone {
 struct PointLandmark {
   Eigen::Vector3d p_FinG = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_FinG_fej = Eigen::Vector3d::Zero();
+  int updates = 0;  // SLAM updates that used an observation of the point since its insertion
   VarBlock var;  // size 3
 };
 

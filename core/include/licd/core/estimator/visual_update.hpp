@@ -11,13 +11,18 @@ struct VisualUpdateOptions {
   PointUpdateOptions points;
   int max_clones = 11;
   int max_slam_points = 12;
+  // A SLAM point is marginalized after this many updates and its track starts afresh: a
+  // frame-to-frame KLT track drifts like a random walk (docs/vio-tuning.md), which the
+  // fixed-point, white-noise model of a SLAM point only fits over a bounded lifetime.
+  int max_slam_updates = 20;
 };
 
 struct VisualUpdateStats {
   PointUpdateStats msckf;
   PointUpdateStats slam;
   int slam_inserted = 0;
-  int slam_lost = 0;
+  int slam_lost = 0;     // tracks lost or points retired after max_slam_updates
+  int slam_retired = 0;  // of slam_lost: retired
   int clones_marginalized = 0;
 };
 
