@@ -9,6 +9,7 @@
 #include "licd/core/estimator/camera_measurement.hpp"
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/point_updates.hpp"
+#include "licd/core/estimator/visual_update.hpp"
 #include "licd/core/so3.hpp"
 #include "test_helpers.hpp"
 
@@ -185,6 +186,47 @@ TEST(MsckfUpdate, ReducesCloneErrors) {
   EXPECT_LT(sc.state.P(last.var.index + 3, last.var.index + 3), 0.02 * 0.02);
 }
 
+// Full-state Jacobian of a SLAM point's whitened residuals (as slam_update stacks them: the
+// track's H_x plus H_f on the point's variable) against numerical differentiation through
+// apply_correction, with online extrinsics and time offset, for both time-offset models.
+TEST(SlamPoints, StateJacobianMatchesNumericalDifferentiation) {
+  for (TimeOffsetModel model : {TimeOffsetModel::kCloneJacobian, TimeOffsetModel::kFeatureVelocity}) {
+    std::mt19937 rng(45);
+    Scenario sc = make_scenario(rng, 6, 0.01, true);
+    for (auto& [t, c] : sc.state.camera_clones) {  // motion at cloning, for the velocity model
+      c.w_inI = test::random_vector(rng, 0.5);
+      c.v_IinG = test::random_vector(rng, 1.0);
+    }
+    PointUpdateOptions opt;
+    opt.measurement.use_fej = false;
+    opt.measurement.time_offset_model = model;
+    ASSERT_TRUE(initialize_slam_point(sc.state, 7, *sc.db.find(7), opt));
+    const FeatureTrack& track = *sc.db.find(7);
+    const PointLandmark& point = sc.state.slam_points.at(7);
+    const auto lin = linearize_track(sc.state, track, point.p_FinG, point.p_FinG, opt.measurement);
+    ASSERT_TRUE(lin.has_value());
+    const int n = sc.state.dimension();
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(lin->r.size(), n);
+    int col = 0;
+    for (const VarBlock& v : lin->H_x.vars) {
+      H.middleCols(v.index, v.size) += lin->H_x.H.middleCols(col, v.size);
+      col += v.size;
+    }
+    H.middleCols(point.var.index, 3) += lin->H_f;
+    EXPECT_NE(H.col(sc.state.camera_calib.time_offset.index).norm() > 0.0,
+              model == TimeOffsetModel::kCloneJacobian);  // clone model: dt enters via the clones
+    auto residual = [&](const Eigen::VectorXd& dx) -> Eigen::VectorXd {
+      State s = sc.state;
+      apply_correction(s, dx);
+      const PointLandmark& p = s.slam_points.at(7);
+      return linearize_track(s, track, p.p_FinG, p.p_FinG, opt.measurement)->r;
+    };
+    // r = z - h(x): dr/dx = -H.
+    const Eigen::MatrixXd Jn = test::numerical_jacobian(residual, n);
+    EXPECT_LT((Jn + H).norm(), 1e-5 * H.norm()) << "model " << static_cast<int>(model);
+  }
+}
+
 TEST(SlamPoints, InsertionGivesAccurateLandmarkWithCrossCovarianceThenUpdates) {
   std::mt19937 rng(44);
   Scenario sc = make_scenario(rng, 8, 0.01, false);
@@ -206,6 +248,40 @@ TEST(SlamPoints, InsertionGivesAccurateLandmarkWithCrossCovarianceThenUpdates) {
   EXPECT_EQ(s.candidates, 1);
   EXPECT_EQ(s.used, 1);
   EXPECT_TRUE(sc.state.is_finite());
+}
+
+// A SLAM point lives for max_slam_updates updates (KLT drift, docs/vio-tuning.md): then it is
+// marginalized, its observations leave the database, and the feature's next observation starts
+// a new track (never re-using the observations the point consumed).
+TEST(SlamPoints, RetiredAfterMaxUpdatesAndTheirTrackRestarts) {
+  std::mt19937 rng(46);
+  Scenario sc = make_scenario(rng, 8, 0.01, false);
+  VisualUpdateOptions opt;
+  opt.points.measurement.use_fej = false;
+  opt.max_clones = 8;  // window not over-full: no MSCKF candidates, no new SLAM points
+  opt.max_slam_updates = 3;
+  const int n0 = sc.state.dimension();
+  ASSERT_TRUE(initialize_slam_point(sc.state, 5, *sc.db.find(5), opt.points));
+  sc.state.slam_points.at(5).updates = 1;
+  const double t_last = 0.1 * 7;  // the newest clone's key
+  VisualUpdateStats st = visual_update(sc.state, sc.db, t_last, opt);
+  EXPECT_EQ(st.slam.used, 1);
+  EXPECT_EQ(st.slam_retired, 0);
+  ASSERT_EQ(sc.state.slam_points.count(5), 1u);
+  EXPECT_EQ(sc.state.slam_points.at(5).updates, 2);
+  // The same frame again (the bookkeeping is under test, not the estimate): third update.
+  st = visual_update(sc.state, sc.db, t_last, opt);
+  EXPECT_EQ(st.slam.used, 1);
+  EXPECT_EQ(st.slam_retired, 1);
+  EXPECT_EQ(st.slam_lost, 1);
+  EXPECT_EQ(sc.state.slam_points.count(5), 0u);
+  EXPECT_EQ(sc.state.dimension(), n0);
+  EXPECT_EQ(sc.db.find(5), nullptr);
+  EXPECT_TRUE(sc.state.is_finite());
+  FeatureObservation next;
+  next.t = 0.1 * 8;
+  ASSERT_TRUE(sc.db.add(5, next));
+  EXPECT_EQ(sc.db.find(5)->size(), 1u);
 }
 
 }  // namespace
