@@ -59,8 +59,9 @@ TEST(SimReplayEval, RoomV1_01CameraImuTracksConsistently) {
   std::printf("ATE %.4f m %.3f deg, NEES orientation %.2f position %.2f\n", a.ate_position_m,
               a.ate_orientation_deg, a.nees_orientation, a.nees_position);
   EXPECT_GT(result.counts.associated, 100u);  // one estimate per image (10 Hz) after init
-  // Measured (seed 3, the MSCKF-only estimator.yaml lic-sim writes): 0.005 m, 0.12 deg, NEES
-  // 0.8 / 0.8 (14 s of tracking after the static start: little drift yet). The same recording
+  // Measured (seed 3, the estimator.yaml lic-sim writes, 12 SLAM points): 0.0045 m, 0.29 deg,
+  // NEES 0.9 / 0.7 (MSCKF only: 0.005 m, 0.12 deg, NEES 0.8 / 0.8; 14 s of tracking after the
+  // static start: little drift yet). The same recording
   // with the camera time offset's sign flipped (-0.01 s, held fixed): 0.10 m, 1.9 deg, NEES
   // 51 / 138.
   EXPECT_LT(a.ate_position_m, 0.05);
