@@ -46,53 +46,45 @@ double warp(double x, double length, double ease) {
   return ease_in(x, ease);
 }
 
-}  // namespace
-
-std::vector<tools::StampedPose> default_path(double length_s) {
+// Samples a closed-form path at 100 Hz: position and yaw-pitch-roll (z-y-x) as functions of s.
+template <typename PathFn>
+std::vector<tools::StampedPose> sample_path(double length_s, PathFn path_at) {
   std::vector<tools::StampedPose> poses;
   const double rate = 100.0;
   const auto n = static_cast<std::size_t>(std::ceil(std::max(length_s, 1.0) * rate)) + 1;
   poses.reserve(n);
   for (std::size_t k = 0; k < n; ++k) {
     const double s = static_cast<double>(k) / rate;
+    Eigen::Vector3d ypr;
     tools::StampedPose pose;
     pose.t = s;
-    pose.p_IinG = {2.4 * std::sin(2 * kPi * s / 19.0),
-                   1.6 * std::sin(2 * kPi * s / 13.0 + 0.5),
-                   1.3 + 0.35 * std::sin(2 * kPi * s / 8.0)};
-    const double yaw = 2 * kPi * s / 37.0 + 0.7 * std::sin(2 * kPi * s / 11.0);
-    const double pitch = 0.12 * std::sin(2 * kPi * s / 7.0 + 1.0);
-    const double roll = 0.15 * std::sin(2 * kPi * s / 5.5);
-    const Eigen::Matrix3d R = rot_z(yaw) *
-                              Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-                              Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    path_at(s, pose.p_IinG, ypr);
+    const Eigen::Matrix3d R = rot_z(ypr[0]) *
+                              Eigen::AngleAxisd(ypr[1], Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                              Eigen::AngleAxisd(ypr[2], Eigen::Vector3d::UnitX()).toRotationMatrix();
     pose.q_ItoG = Eigen::Quaterniond(R);
     poses.push_back(pose);
   }
   return poses;
 }
 
+}  // namespace
+
+std::vector<tools::StampedPose> default_path(double length_s) {
+  return sample_path(length_s, [](double s, Eigen::Vector3d& p, Eigen::Vector3d& ypr) {
+    p = {2.4 * std::sin(2 * kPi * s / 19.0), 1.6 * std::sin(2 * kPi * s / 13.0 + 0.5),
+         1.3 + 0.35 * std::sin(2 * kPi * s / 8.0)};
+    ypr = {2 * kPi * s / 37.0 + 0.7 * std::sin(2 * kPi * s / 11.0), 0.12 * std::sin(2 * kPi * s / 7.0 + 1.0),
+           0.15 * std::sin(2 * kPi * s / 5.5)};
+  });
+}
+
 std::vector<tools::StampedPose> corridor_path(double length_s) {
-  std::vector<tools::StampedPose> poses;
-  const double rate = 100.0;
-  const auto n = static_cast<std::size_t>(std::ceil(std::max(length_s, 1.0) * rate)) + 1;
-  poses.reserve(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const double s = static_cast<double>(k) / rate;
-    tools::StampedPose pose;
-    pose.t = s;
-    pose.p_IinG = {1.0 * s + 0.15 * std::sin(2 * kPi * s / 6.0), 0.25 * std::sin(2 * kPi * s / 9.0),
-                   1.3 + 0.04 * std::sin(2 * kPi * s / 0.9)};
-    const double yaw = 0.3 * std::sin(2 * kPi * s / 7.0);
-    const double pitch = 0.06 * std::sin(2 * kPi * s / 3.1);
-    const double roll = 0.05 * std::sin(2 * kPi * s / 1.8);
-    const Eigen::Matrix3d R = rot_z(yaw) *
-                              Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()).toRotationMatrix() *
-                              Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX()).toRotationMatrix();
-    pose.q_ItoG = Eigen::Quaterniond(R);
-    poses.push_back(pose);
-  }
-  return poses;
+  return sample_path(length_s, [](double s, Eigen::Vector3d& p, Eigen::Vector3d& ypr) {
+    p = {1.0 * s + 0.15 * std::sin(2 * kPi * s / 6.0), 0.25 * std::sin(2 * kPi * s / 9.0),
+         1.3 + 0.04 * std::sin(2 * kPi * s / 0.9)};
+    ypr = {0.3 * std::sin(2 * kPi * s / 7.0), 0.06 * std::sin(2 * kPi * s / 3.1), 0.05 * std::sin(2 * kPi * s / 1.8)};
+  });
 }
 
 Eigen::Matrix3d mount_rotation(const std::vector<tools::StampedPose>& poses) {

@@ -59,29 +59,41 @@ class Simulation::Stream {
   virtual void pop(WireEvent& event, Counts& counts) = 0;
 };
 
-class Simulation::ImuStream final : public Stream {
+// A stream that synthesizes its events in batches (a sample's chunks, a packet's rotation).
+class Simulation::QueuedStream : public Stream {
+ public:
+  std::optional<std::int64_t> peek() final {
+    if (pending_.empty()) generate();
+    if (pending_.empty()) return std::nullopt;
+    return pending_.front().arrival_ns;
+  }
+
+ protected:
+  virtual void generate() = 0;  // appends the next batch to pending_, nothing at the end
+  WireEvent take() {
+    WireEvent event = std::move(pending_.front());
+    pending_.pop_front();
+    return event;
+  }
+  std::deque<WireEvent> pending_;
+};
+
+class Simulation::ImuStream final : public QueuedStream {
  public:
   ImuStream(const Scenario& s, TruthSink truth)
       : s_(s), truth_(std::move(truth)),
         synth_(s.motion.spline, s.config.imu_rate_hz, s.config.imu_noise, derive_seed(s.config.seed, "imu-noise")),
         rng_(derive_seed(s.config.seed, "imu-arrival")) {}
 
-  std::optional<std::int64_t> peek() override {
-    if (pending_.empty()) generate();
-    if (pending_.empty()) return std::nullopt;
-    return pending_.front().arrival_ns;
-  }
-
   void pop(WireEvent& event, Counts& counts) override {
-    event = std::move(pending_.front());
-    pending_.pop_front();
+    event = take();
     ++counts.imu_chunks;
     if (ends_sample_.front()) ++counts.imu_samples;
     ends_sample_.pop_front();
   }
 
  private:
-  void generate() {
+  void generate() override {
     if (done_) return;
     const ImuTruthSample sample = synth_.next();
     if (sample.t > s_.motion.duration_s + 1e-9) {
@@ -150,14 +162,13 @@ class Simulation::ImuStream final : public Stream {
   TruthSink truth_;
   ImuSynthesizer synth_;
   Rng rng_;
-  std::deque<WireEvent> pending_;
   std::deque<bool> ends_sample_;
   std::uint64_t counter_ = 0;
   std::int64_t last_arrival_ = 0;
   bool done_ = false;
 };
 
-class Simulation::LidarStream final : public Stream {
+class Simulation::LidarStream final : public QueuedStream {
  public:
   explicit LidarStream(const Scenario& s)
       : s_(s), synth_(s.motion.spline, s.world, s.truth.lidar, s.config.lidar_options, derive_seed(s.config.seed, "lidar-noise")),
@@ -167,15 +178,8 @@ class Simulation::LidarStream final : public Stream {
     next_position_utc_ns_ = (utc0 / kNanosecondsPerSecond + 1) * kNanosecondsPerSecond;
   }
 
-  std::optional<std::int64_t> peek() override {
-    if (pending_.empty()) generate();
-    if (pending_.empty()) return std::nullopt;
-    return pending_.front().arrival_ns;
-  }
-
   void pop(WireEvent& event, Counts& counts) override {
-    event = std::move(pending_.front());
-    pending_.pop_front();
+    event = take();
     if (event.kind == WireEvent::Kind::LidarData) {
       ++counts.lidar_packets;
     } else {
@@ -191,7 +195,7 @@ class Simulation::LidarStream final : public Stream {
     return s_.time.host_start_ns + t_l_ns - s_.time.lidar_fold_ns;
   }
 
-  void generate() {
+  void generate() override {
     if (done_) return;
     LidarPacket p = synth_.next();
     if (p.t_first_s > s_.motion.duration_s) {
@@ -241,7 +245,6 @@ class Simulation::LidarStream final : public Stream {
   const Scenario& s_;
   LidarSynthesizer synth_;
   Rng rng_;
-  std::deque<WireEvent> pending_;
   std::deque<std::uint32_t> event_returns_;
   std::int64_t next_position_utc_ns_ = 0;
   std::int64_t last_arrival_ = 0;

@@ -45,6 +45,7 @@ class Simulation {
 
  private:
   class Stream;
+  class QueuedStream;
   class ImuStream;
   class LidarStream;
   class CameraStream;
