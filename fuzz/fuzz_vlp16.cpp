@@ -28,12 +28,17 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   std::size_t points = 0;
   DriverConfig config;
   config.sweep.reserve_points = 1024;
+  constexpr float kMaxOffsetS = 0.5f + 0.0014f;
+  config.sweep.max_sweep_s = 0.5;
   config.decoder.on_warning = [](const std::string&) {};
   config.decoder.dual_selection = static_cast<ReturnSelection>(size % 4);
   Vlp16Driver driver(
       config, [&](licd::LidarSweep&& s) {
+        // Placed in time: finite, >= 0, within max_sweep_s plus one packet's firings.
         for (const auto& p : s.points) {
-          if (!(p.time_offset_s >= 0.0f) || p.ring >= kLasers) std::abort();
+          if (!(p.time_offset_s >= 0.0f) || !(p.time_offset_s <= kMaxOffsetS) || p.ring >= kLasers) {
+            std::abort();
+          }
         }
         points += s.points.size();
       },

@@ -106,11 +106,15 @@ void run_vlp16(const FileOptions& options) {
   std::fprintf(stderr, "packets: %llu\nreturns: %llu\nreturn mode: %s\nproduct id: %s\n",
                static_cast<unsigned long long>(packets), static_cast<unsigned long long>(returns),
                join(modes).c_str(), join(products).c_str());
-  std::fprintf(stderr, "gaps: %llu (%llu packets lost, %llu out of order, %llu duplicates)\n",
+  std::fprintf(stderr,
+               "gaps: %llu (%llu packets lost, %llu out of order, %llu duplicates, %llu overlapping,"
+               " %llu clock steps)\n",
                static_cast<unsigned long long>(continuity.gaps()),
                static_cast<unsigned long long>(continuity.lost()),
                static_cast<unsigned long long>(continuity.out_of_order()),
-               static_cast<unsigned long long>(continuity.duplicates()));
+               static_cast<unsigned long long>(continuity.duplicates()),
+               static_cast<unsigned long long>(continuity.overlapping()),
+               static_cast<unsigned long long>(continuity.clock_steps()));
   std::fprintf(stderr, "model: %s%s\n", to_string(config.model.value_or(decoded->model)),
                config.model ? " (configured)" : "");
   print_rejections(rejected);

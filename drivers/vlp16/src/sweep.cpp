@@ -10,18 +10,34 @@ SweepAssembler::SweepAssembler(SweepConfig config, SweepCallback on_sweep, HostT
     : config_(config),
       on_sweep_(std::move(on_sweep)),
       to_host_(std::move(to_host)),
-      cut_deg_(config.cut_azimuth_deg - 360.0 * std::floor(config.cut_azimuth_deg / 360.0)) {}
+      cut_deg_(config.cut_azimuth_deg - 360.0 * std::floor(config.cut_azimuth_deg / 360.0)),
+      continuity_(std::llround(config.max_gap_s * 1e9)) {}
 
 PacketContinuity::Verdict PacketContinuity::check(ReturnMode mode, std::int64_t t_ns) {
   Verdict v;
   if (!newest_ns_) {
-    newest_ns_ = t_ns;
+    take(mode, t_ns);
     return v;
   }
   v.gap_ns = t_ns - *newest_ns_;
+  if (v.gap_ns < -max_step_back_ns_) {
+    // Far older than reordering can make it: the sensor clock stepped back. Following it
+    // beats dropping everything until the old time comes round again.
+    ++clock_steps_;
+    v.clock_step = true;
+    v.gap_ns = 0;
+    take(mode, t_ns);
+    return v;
+  }
   if (v.gap_ns <= 0) {
     v.accept = false;
     ++(v.gap_ns < 0 ? out_of_order_ : duplicates_);
+    return v;
+  }
+  if (t_ns <= newest_last_firing_ns_) {
+    // Its firings would interleave with the newest packet's: no real successor does that.
+    v.accept = false;
+    ++overlapping_;
     return v;
   }
   // The sensor stamps packets at a fixed period; rotation speed does not change it.
@@ -30,8 +46,14 @@ PacketContinuity::Verdict PacketContinuity::check(ReturnMode mode, std::int64_t 
   v.lost = static_cast<std::uint64_t>(std::max<long long>(0, periods - 1));
   if (v.lost > 0) ++gaps_;
   lost_ += v.lost;
-  newest_ns_ = t_ns;
+  take(mode, t_ns);
   return v;
+}
+
+void PacketContinuity::take(ReturnMode mode, std::int64_t t_ns) {
+  newest_ns_ = t_ns;
+  newest_last_firing_ns_ =
+      t_ns + std::llround(firing_offset_us(mode, kBlocksPerPacket - 1, kChannelsPerBlock - 1) * 1e3);
 }
 
 void SweepAssembler::start(Building& b, std::int64_t stamp_ns, std::int64_t arrival_ns,
@@ -62,6 +84,10 @@ void SweepAssembler::recycle(std::vector<LidarPoint>&& points) {
 }
 
 void SweepAssembler::push(Building& b, const DecodedReturn& r, std::int64_t t_ns) {
+  if (t_ns < b.sweep.stamp.sensor_ns) {
+    ++stats_.returns_unplaced;  // a negative time offset would corrupt deskewing
+    return;
+  }
   // Filled in place: building it on the stack and copying it in stalls store forwarding.
   LidarPoint& p = b.sweep.points.emplace_back();
   p.x = static_cast<float>(r.x);
@@ -105,7 +131,10 @@ void SweepAssembler::add(const DecodedPacket& packet, std::int64_t packet_sensor
   const PacketContinuity::Verdict verdict = continuity_.check(packet.return_mode, packet_sensor_ns);
   stats_.out_of_order = continuity_.out_of_order();
   stats_.duplicates = continuity_.duplicates();
+  stats_.overlapping = continuity_.overlapping();
+  stats_.clock_steps = continuity_.clock_steps();
   if (!verdict.accept) return;
+  if (verdict.clock_step) restart();
   const std::uint64_t lost = verdict.lost;
   const bool long_gap = static_cast<double>(verdict.gap_ns) > config_.max_gap_s * 1e9;
   ++stats_.packets;
@@ -114,6 +143,11 @@ void SweepAssembler::add(const DecodedPacket& packet, std::int64_t packet_sensor
 
   const std::int64_t host_ns = to_host_ ? to_host_(packet_sensor_ns, arrival_ns) : packet_sensor_ns;
   current_.host_minus_sensor_ns = host_ns - packet_sensor_ns;
+  if (!long_gap && current_.active &&
+      static_cast<double>(packet_sensor_ns - current_.sweep.stamp.sensor_ns) > config_.max_sweep_s * 1e9) {
+    ++stats_.overlong_dropped;
+    current_.active = false;
+  }
   if (long_gap) {
     // The beam may have turned past the cut unseen: close the sweep and restart here.
     ++stats_.long_gaps;
@@ -151,6 +185,11 @@ void SweepAssembler::add(const DecodedPacket& packet, std::int64_t packet_sensor
 void SweepAssembler::begin_at_cut(std::int64_t t_ns, std::int64_t arrival_ns,
                                   std::uint64_t lost_just_before) {
   cut_time_ns_ = t_ns;
+  if (finished_.active) {
+    // A second cut inside one packet (garbage azimuths): the first sweep is complete.
+    if (finished_.got_points_from_packet) ++finished_.sweep.packets;
+    deliver(finished_);
+  }
   if (current_.sweep.points.empty()) {
     // Nothing before the cut in this sweep (it began with this packet): it starts here.
     current_.deliverable = true;
@@ -163,6 +202,13 @@ void SweepAssembler::begin_at_cut(std::int64_t t_ns, std::int64_t arrival_ns,
   start(current_, t_ns, arrival_ns, true);
   // A gap right before the cut left both sweeps incomplete.
   current_.sweep.packets_lost += static_cast<std::uint32_t>(lost_just_before);
+}
+
+// The sensor clock stepped back: the sweep in progress lost its time base.
+void SweepAssembler::restart() {
+  if (current_.active) ++stats_.partial_dropped;
+  current_.active = false;
+  prev_rel_deg_ = -1.0;
 }
 
 void SweepAssembler::flush() {
