@@ -4,7 +4,7 @@
 //
 //   lic-replay --config FILE --recording DIR --trajectory-out EST.txt
 //              [--covariance-out COV.txt] [--calibration-out CALIB.txt] [--sensors imu,camera]
-//              [--timing]
+//              [--timing] [--stats-out STATS.csv]
 #include <algorithm>
 #include <cstdio>
 #include <ctime>
@@ -31,6 +31,7 @@
 #include "licd/tools/trajectory_io.hpp"
 #include "licd/vision/klt_tracker.hpp"
 #include "lidar_input.hpp"
+#include "stats_writer.hpp"
 
 namespace {
 
@@ -52,6 +53,7 @@ struct Outputs {
   licd::estimator::VisualUpdateStats visual;  // summed over the run
   bool camera = false, lidar = false;  // which calibration lines to write
   licd::replay::LidarUpdateSummary lidar_summary;
+  std::unique_ptr<licd::replay::StatsWriter> stats;  // --stats-out
 };
 
 void add_stats(licd::estimator::PointUpdateStats& sum, const licd::estimator::PointUpdateStats& s) {
@@ -89,6 +91,7 @@ void write_updates(const FeedResult& r, const Estimator& est, Outputs& out) {
     out.visual.slam_inserted += v.slam_inserted;
   }
   out.lidar_summary.add(r.lidar);
+  if (out.stats) out.stats->write(r);
   for (const auto& e : r.updates) {
     ++out.updates;
     licd::tools::StampedPose pose;
@@ -148,7 +151,7 @@ std::string read_text(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"lic-replay: run the licd estimator over a recording"};
-  std::string config_path, recording_dir, trajectory_out, covariance_out, calibration_out;
+  std::string config_path, recording_dir, trajectory_out, covariance_out, calibration_out, stats_out;
   std::string sensors = "imu,camera";
   bool timing = false;
   app.add_option("--config", config_path, "estimator configuration (YAML)")->required();
@@ -157,6 +160,7 @@ int main(int argc, char** argv) {
   app.add_option("--covariance-out", covariance_out, "COV.txt: 6x6 (orientation, position) covariance");
   app.add_option("--calibration-out", calibration_out, "CALIB.txt: camera-IMU calibration");
   app.add_option("--sensors", sensors, "comma-separated: imu, camera, lidar");
+  app.add_option("--stats-out", stats_out, "STATS.csv: per-update stage CPU times and counts");
   app.add_flag("--timing", timing, "print the median CPU time of tracking and filter update per frame");
   CLI11_PARSE(app, argc, argv);
 
@@ -196,6 +200,7 @@ int main(int argc, char** argv) {
     if (!out.trajectory) throw std::runtime_error("cannot write " + trajectory_out);
     if (!covariance_out.empty()) out.covariance.open(covariance_out);
     if (!calibration_out.empty()) out.calibration.open(calibration_out);
+    if (!stats_out.empty()) out.stats = std::make_unique<licd::replay::StatsWriter>(stats_out);
 
     out.camera = config.camera.enabled;
     out.lidar = config.lidar.enabled;
@@ -236,6 +241,7 @@ int main(int argc, char** argv) {
         }
         licd::estimator::FeatureFrame frame;
         frame.t_cam = ev->frame.stamp.seconds();
+        if (out.stats) out.stats->frame_tracked(frame.t_cam, 1e3 * (t1 - t0));
         for (const auto& f : fr.features) frame.features.emplace_back(f.id, f.uv_norm);
         const FeedResult r = est.feed_camera(frame);
         if (est.initialized()) times.track.push_back(t1 - t0);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "licd/core/cpu_timer.hpp"
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/covariance_ops.hpp"
 #include "licd/core/estimator/ekf_update.hpp"
@@ -80,9 +81,10 @@ FeedResult Estimator::feed_imu(const ImuSample& sample) {
     process_ready_frames(out);
     const double t_newest = propagator_.newest_time();
     if (pending_frames_.empty() && pending_sweeps_.empty() && t_newest - state_.time > 2.0 * kFrameLatencyS) {
-      if (propagator_.propagate(state_, t_newest - kFrameLatencyS) == PropagationStatus::kGap) {
-        report(out, Diagnostic::kImuGap);
-      }
+      StageTimer timer;
+      const PropagationStatus status = propagator_.propagate(state_, t_newest - kFrameLatencyS);
+      out.imu_propagation_ms += timer.lap_ms();
+      if (status == PropagationStatus::kGap) report(out, Diagnostic::kImuGap);
     }
     propagator_.discard_before(state_.time - kImuHistoryS);
   }
@@ -192,7 +194,9 @@ bool Estimator::zero_velocity_update(FeedResult& out) {
 void Estimator::process_frame(const FeatureFrame& frame, FeedResult& out) {
   const State backup = state_;
   const double t_imu = frame.t_cam + state_.camera_calib.dt_StoI;
+  StageTimer timer;
   const PropagationStatus status = propagator_.propagate(state_, t_imu);
+  const double propagation_ms = timer.lap_ms();
   if (status == PropagationStatus::kNoData) {
     report(out, Diagnostic::kFrameNoImu);
     return;
@@ -223,6 +227,8 @@ void Estimator::process_frame(const FeatureFrame& frame, FeedResult& out) {
     report(out, Diagnostic::kNumericalFailure);
     return;
   }
+  stats.propagation_ms = propagation_ms;
+  stats.t_cam = frame.t_cam;
   out.updates.push_back(estimate());
   out.visual.push_back(stats);
 }

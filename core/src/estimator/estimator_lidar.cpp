@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "licd/core/cpu_timer.hpp"
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/estimator.hpp"
 #include "licd/core/lidar/sweep_poses.hpp"
@@ -66,7 +67,9 @@ FeedResult Estimator::feed_lidar(const LidarSweep& sweep) {
 void Estimator::process_sweep(const LidarSweep& sweep, FeedResult& out) {
   const State backup = state_;
   const double t_lidar = sweep.stamp.seconds();  // clone key, LiDAR clock
+  StageTimer timer;
   const PropagationStatus status = propagator_.propagate(state_, sweep_start_imu(sweep));
+  const double propagation_ms = timer.lap_ms();
   if (status == PropagationStatus::kNoData) {
     report(out, Diagnostic::kSweepNoImu);
     return;
@@ -82,7 +85,11 @@ void Estimator::process_sweep(const LidarSweep& sweep, FeedResult& out) {
                 lidar_options_.update.time_offset_model);  // same model as the updater
   const PoseBuffer poses =
       lidar::predict_sweep_poses(propagator_, state_, sweep_duration(sweep) + kSweepPoseMarginS);
-  const lidar::LidarUpdateStats stats = lidar_updater_.process(sweep, t_lidar, state_, poses);
+  const double pose_prediction_ms = timer.lap_ms();
+  lidar::LidarUpdateStats stats = lidar_updater_.process(sweep, t_lidar, state_, poses);
+  stats.propagation_ms = propagation_ms;
+  stats.t_sensor = t_lidar;
+  stats.deskew_ms += pose_prediction_ms;  // the IMU poses the deskew interpolates
   if (!state_.is_finite()) {
     state_ = backup;
     lidar_updater_.reset();  // the tracked points refer to clones that may be gone

@@ -1,5 +1,6 @@
 #include "licd/core/estimator/visual_update.hpp"
 
+#include "licd/core/cpu_timer.hpp"
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/landmark_ops.hpp"
 
@@ -42,6 +43,7 @@ Candidates select_candidates(const State& state, const FeatureDatabase& db, doub
 VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_frame,
                                 const VisualUpdateOptions& options) {
   VisualUpdateStats stats;
+  StageTimer timer;
   const int cam = options.points.measurement.camera_id;
   const Candidates c = select_candidates(state, db, t_frame, options);
 
@@ -49,6 +51,7 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
   std::vector<TrackId> used;
   for (const FeatureTrack* t : c.msckf) used.push_back(t->id);
   db.remove_tracks(used);
+  stats.msckf_ms = timer.lap_ms();
 
   stats.slam = slam_update(state, db, t_frame, options.points);
   std::vector<std::uint64_t> lost;
@@ -68,6 +71,7 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
       db.remove_tracks({id});
     }
   }
+  stats.slam_ms = timer.lap_ms();
 
   while (static_cast<int>(state.camera_clones.size()) > options.max_clones) {
     const double t_oldest = state.camera_clones.begin()->first;
@@ -79,6 +83,7 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
   if (!state.camera_clones.empty()) {
     db.remove_measurements_older_than(state.camera_clones.begin()->first);
   }
+  stats.marginalization_ms = timer.lap_ms();
   return stats;
 }
 

@@ -1,10 +1,10 @@
 #include "licd/core/lidar/lidar_updater.hpp"
 
 #include <algorithm>
-#include <ctime>
 #include <cmath>
 #include <numbers>
 
+#include "licd/core/cpu_timer.hpp"
 #include "licd/core/estimator/ekf_update.hpp"
 #include "licd/core/estimator/landmark_ops.hpp"
 #include "licd/core/lidar/plane_update.hpp"
@@ -22,20 +22,6 @@ void LidarUpdater::reset() {
 }
 
 namespace {
-
-// CPU time of the calling thread: the stage cost, immune to preemption by other processes.
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
-
-double elapsed_ms(double& since) {
-  const double now = thread_cpu_ms();
-  const double ms = now - since;
-  since = now;
-  return ms;
-}
 
 PlaneLinearizationOptions linearization_options(const PlaneUpdateOptions& o) {
   return {o.point_noise_m, o.use_fej, o.time_offset_model};
@@ -60,27 +46,31 @@ LidarUpdateStats LidarUpdater::process(const LidarSweep& sweep, double t_sensor,
     stats.reason = "no LiDAR clone at the sweep time";
     return stats;
   }
-  double clock = thread_cpu_ms();
+  StageTimer timer;
   const bool deskewed = deskew_sweep(sweep, t_sensor, poses, state.lidar_calib, options_.deskew, scan_);
-  stats.deskew_ms = elapsed_ms(clock);
+  stats.deskew_ms = timer.lap_ms();
   if (!deskewed) {
     stats.points_rejected = stats.points_in;
     stats.reason = "sweep start outside the pose buffer";
     manage_state(state, stats);
+    stats.marginalization_ms = timer.lap_ms();
     return stats;
   }
   stats.points_deskewed = scan_.kept();
   stats.points_rejected = scan_.rejected_invalid + scan_.rejected_no_pose;
   const PlanarPoints planar = extract_planar_points(scan_, options_.extraction);
   stats.planar_points = static_cast<int>(planar.size());
-  stats.extraction_ms = elapsed_ms(clock);
+  stats.extraction_ms = timer.lap_ms();
   stats.tracking = tracker_.track(state, t_sensor, planar);
   stats.tracked_points = stats.tracking.tracked_points;
-  stats.tracking_ms = elapsed_ms(clock);
+  stats.tracking_ms = timer.lap_ms();
   update_slam_planes(state, t_sensor, stats);
-  use_finished_tracks(state, stats);
+  stats.slam_update_ms = timer.lap_ms();
+  use_finished_tracks(state, stats);  // SLAM plane insertion and the MSCKF plane update
+  stats.msckf_update_ms = timer.lap_ms();
   manage_state(state, stats);
-  stats.update_ms = elapsed_ms(clock);
+  stats.marginalization_ms = timer.lap_ms();
+  stats.update_ms = stats.slam_update_ms + stats.msckf_update_ms + stats.marginalization_ms;
   stats.processed = true;
   return stats;
 }

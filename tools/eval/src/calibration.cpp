@@ -133,25 +133,14 @@ std::string parse_sample(const std::vector<std::string_view>& fields, Calibratio
 
 CalibrationReadResult parse_calibration(std::istream& in) {
   CalibrationReadResult result;
-  detail::RejectCounter reject{result.lines_rejected, result.first_error};
-  std::string line;
-  std::size_t line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (detail::is_skippable(line)) continue;
-    const auto fields = detail::split_fields(line);
-    if (fields.size() != kCalibrationFields) {
-      reject(line_number, "expected 17 fields 't sensor qx qy qz qw px py pz dt' + 7 sigmas, got " +
-                              std::to_string(fields.size()));
-      continue;
-    }
+  const auto parse = [&](const std::vector<std::string_view>& fields) -> std::string {
     CalibrationSample sample;
-    if (const std::string why = parse_sample(fields, sample); !why.empty()) {
-      reject(line_number, why);
-      continue;
-    }
-    result.samples.push_back(sample);
-  }
+    std::string why = parse_sample(fields, sample);
+    if (why.empty()) result.samples.push_back(sample);
+    return why;
+  };
+  detail::read_records(in, kCalibrationFields, "17 fields 't sensor qx qy qz qw px py pz dt' + 7 sigmas",
+                       {result.lines_rejected, result.first_error}, parse);
   return result;
 }
 

@@ -2,6 +2,7 @@
 // Whitespace-separated text lines shared by the COV.txt and CALIB.txt readers.
 #include <charconv>
 #include <cmath>
+#include <istream>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -43,5 +44,25 @@ struct RejectCounter {
     if (count++ == 0) first_error = "line " + std::to_string(line_number) + ": " + why;
   }
 };
+
+// The record loop of COV.txt and CALIB.txt: every line that is not blank or a comment must have
+// `field_count` fields (else rejected as "expected <layout>, got N fields"); `parse(fields)`
+// then returns the reason to reject it, or an empty string when it accepted the record.
+template <class Parse>
+void read_records(std::istream& in, std::size_t field_count, const std::string& layout,
+                  RejectCounter reject, Parse parse) {
+  std::string line;
+  std::size_t line_number = 0;
+  while (std::getline(in, line)) {
+    ++line_number;
+    if (is_skippable(line)) continue;
+    const auto fields = split_fields(line);
+    if (fields.size() != field_count) {
+      reject(line_number, "expected " + layout + ", got " + std::to_string(fields.size()) + " fields");
+      continue;
+    }
+    if (const std::string why = parse(fields); !why.empty()) reject(line_number, why);
+  }
+}
 
 }  // namespace licd::eval::detail

@@ -16,7 +16,7 @@ namespace licd::eval {
 
 namespace {
 
-constexpr int kCovarianceFields = 37;  // t + 36 entries
+constexpr std::size_t kCovarianceFields = 37;  // t + 36 entries
 constexpr double kSymmetryTolerance = 1e-6;  // relative to the largest entry
 
 // Reason the covariance cannot be a covariance, empty when it can. Singular or indefinite
@@ -35,35 +35,21 @@ std::string check_covariance(const Matrix6d& P) {
 
 CovarianceReadResult parse_covariance(std::istream& in) {
   CovarianceReadResult result;
-  detail::RejectCounter reject{result.lines_rejected, result.first_error};
-  std::string line;
-  std::size_t line_number = 0;
-  while (std::getline(in, line)) {
-    ++line_number;
-    if (detail::is_skippable(line)) continue;
-    const auto fields = detail::split_fields(line);
-    if (fields.size() != kCovarianceFields) {
-      reject(line_number, "expected 37 numbers 't c00 ... c55', got " +
-                              std::to_string(fields.size()) + " fields");
-      continue;
-    }
+  const auto parse = [&](const std::vector<std::string_view>& fields) -> std::string {
     double v[kCovarianceFields];
-    bool ok = true;
-    for (int k = 0; k < kCovarianceFields && ok; ++k) ok = detail::parse_finite(fields[static_cast<std::size_t>(k)], v[k]);
-    if (!ok) {
-      reject(line_number, "not a finite number");
-      continue;
+    for (std::size_t k = 0; k < kCovarianceFields; ++k) {
+      if (!detail::parse_finite(fields[k], v[k])) return "not a finite number";
     }
     StampedCovariance entry;
     entry.t = v[0];
     for (int k = 0; k < 36; ++k) entry.P(k / 6, k % 6) = v[k + 1];
-    if (const std::string why = check_covariance(entry.P); !why.empty()) {
-      reject(line_number, why);
-      continue;
-    }
+    if (std::string why = check_covariance(entry.P); !why.empty()) return why;
     entry.P = 0.5 * (entry.P + entry.P.transpose()).eval();
     result.covariances.push_back(entry);
-  }
+    return {};
+  };
+  detail::read_records(in, kCovarianceFields, "37 numbers 't c00 ... c55'",
+                       {result.lines_rejected, result.first_error}, parse);
   return result;
 }
 

@@ -65,6 +65,9 @@ struct FeedResult {
   std::vector<PoseEstimate> updates;     // one per filter update performed
   std::vector<VisualUpdateStats> visual; // stats of the camera updates among them
   std::vector<lidar::LidarUpdateStats> lidar;  // stats of the LiDAR updates among them
+  // Thread CPU time of propagations outside any update (IMU-only stretches), ms; the
+  // propagation to an update is in its stats (propagation_ms).
+  double imu_propagation_ms = 0.0;
 };
 
 // LiDAR front-end options (defaults) with the filter-level values of config.lidar.

@@ -19,6 +19,10 @@ struct VisualUpdateStats {
   int slam_inserted = 0;
   int slam_lost = 0;
   int clones_marginalized = 0;
+  // Thread CPU time per stage, ms (licd/core/cpu_timer.hpp): MSCKF point update; SLAM point
+  // update, loss and insertion; clone marginalization; the facade's propagation to the frame.
+  double msckf_ms = 0.0, slam_ms = 0.0, marginalization_ms = 0.0, propagation_ms = 0.0;
+  double t_cam = 0.0;  // the frame's camera time (set by the Estimator), s
 };
 
 VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_frame,

@@ -65,8 +65,13 @@ struct LidarUpdateStats {
   int slam_planes_marginalized = 0;
   int update_rows = 0;
   bool clone_marginalized = false;
-  // CPU time of the calling thread spent in each stage, ms.
+  // CPU time of the calling thread spent in each stage, ms (licd/core/cpu_timer.hpp).
   double deskew_ms = 0.0, extraction_ms = 0.0, tracking_ms = 0.0, update_ms = 0.0;
+  // update_ms split: SLAM plane update, SLAM plane insertion + MSCKF plane update,
+  // marginalization of lost SLAM planes and the oldest clone.
+  double slam_update_ms = 0.0, msckf_update_ms = 0.0, marginalization_ms = 0.0;
+  double propagation_ms = 0.0;  // the facade's propagation to this sweep (set by Estimator)
+  double t_sensor = 0.0;        // the sweep start on the LiDAR clock (set by Estimator), s
 };
 
 class LidarUpdater {
