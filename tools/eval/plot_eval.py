@@ -10,8 +10,9 @@ Every RUN_DIR (written by lic-eval) gets:
   nees.png                    orientation and position NEES over time (when COV.txt given)
   rpe.png                     relative pose error per segment length (box plots)
   calibration_<sensor>.png    calibration errors with 3-sigma bounds (when CALIB.txt given)
-With --summary, OUT_DIR also gets runs_summary.png (ATE and NEES per run) and
-nees_all_runs.png (NEES of every run over time).
+With --summary, OUT_DIR also gets runs_summary.png (ATE and NEES per run),
+nees_all_runs.png (NEES of every run over time) and calibration_<sensor>_all_runs.png (every
+run's calibration errors with their 3-sigma bounds, like the paper's degenerate-motion figure).
 Uses Debian's python3-matplotlib (Agg backend, no display needed).
 """
 import argparse
@@ -164,12 +165,15 @@ def plot_rpe(run_dir, summary, rpe):
     save(fig, os.path.join(run_dir, "rpe.png"))
 
 
+CALIB_PANELS = ([("dth_%s_deg" % a, "sth_%s_deg" % a, "rotation δθ_%s [deg]" % a) for a in AXES]
+                + [("dp_%s_mm" % a, "sp_%s_mm" % a, "translation %s [mm]" % a) for a in AXES]
+                + [("dt_ms", "sdt_ms", "time offset [ms]")])
+
+
 def plot_calibration(run_dir, summary, calib, sensor, t0):
     t = relative_time(calib, t0)
     frame = "C" if sensor.startswith("cam") else "L"
-    panels = [("dth_%s_deg" % a, "sth_%s_deg" % a, "rotation δθ_%s [deg]" % a) for a in AXES]
-    panels += [("dp_%s_mm" % a, "sp_%s_mm" % a, "translation %s [mm]" % a) for a in AXES]
-    panels += [("dt_ms", "sdt_ms", "time offset [ms]")]
+    panels = CALIB_PANELS
     fig, axes = plt.subplots(3, 3, figsize=(12, 8), sharex=True)
     for k, (key, sigma_key, label) in enumerate(panels):
         ax = axes[k // 3][k % 3]
@@ -217,6 +221,35 @@ def plot_run(run_dir):
     return summary, nees, t0
 
 
+def plot_calibration_all_runs(out_dir, run_dirs, sensor):
+    """Every run's calibration error (solid) and its ±3σ (dashed, same colour) per component."""
+    fig, axes = plt.subplots(3, 3, figsize=(12, 8), sharex=True)
+    count = 0
+    for k, run_dir in enumerate(run_dirs):
+        calib = read_csv(os.path.join(run_dir, "calib_%s.csv" % sensor))
+        if calib is None:
+            continue
+        count += 1
+        t = calib["t"] - calib["t"][0]
+        color = plt.cm.tab10(k % 10)
+        for i, (key, sigma_key, label) in enumerate(CALIB_PANELS):
+            ax = axes[i // 3][i % 3]
+            ax.plot(t, calib[key], color=color, lw=0.9)
+            ax.plot(t, 3.0 * calib[sigma_key], color=color, lw=0.6, ls="--")
+            ax.plot(t, -3.0 * calib[sigma_key], color=color, lw=0.6, ls="--")
+            ax.set_ylabel(label)
+    for ax in axes.flat:
+        ax.axhline(0.0, color="gray", lw=0.5)
+        ax.grid(True, alpha=0.3)
+    axes[2][1].axis("off")
+    axes[2][2].axis("off")
+    for ax in (axes[2][0], axes[1][1], axes[1][2]):
+        ax.set_xlabel("time since the first estimate [s]")
+        ax.xaxis.set_tick_params(labelbottom=True)
+    fig.suptitle("%s-IMU calibration error (true − estimate, solid) and ±3σ (dashed), %d runs" % (sensor, count))
+    save(fig, os.path.join(out_dir, "calibration_%s_all_runs.png" % sensor))
+
+
 def plot_summary(out_dir, runs):
     names = [s.get("name", os.path.basename(d)) for d, s, _, _ in runs]
     x = np.arange(len(runs))
@@ -244,6 +277,12 @@ def plot_summary(out_dir, runs):
         ax.legend(loc="upper right", fontsize=8)
     axes[0].set_title("%d runs: ATE and NEES per run" % len(runs))
     save(fig, os.path.join(out_dir, "runs_summary.png"))
+
+    run_dirs = [d for d, _, _, _ in runs]
+    sensors = sorted({os.path.basename(p)[len("calib_"):-len(".csv")]
+                      for d in run_dirs for p in glob.glob(os.path.join(d, "calib_*.csv"))})
+    for sensor in sensors:
+        plot_calibration_all_runs(out_dir, run_dirs, sensor)
 
     with_nees = [(s, n, t0) for _, s, n, t0 in runs if n is not None]
     if not with_nees:

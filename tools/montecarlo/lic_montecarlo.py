@@ -1,0 +1,286 @@
+#!/usr/bin/python3
+"""lic-montecarlo: the paper's Monte-Carlo table (Sec. VI, "Averaged ATE and NEES over 12
+simulation runs with and without online calibration"), reproduced with licd's own tools.
+
+For every seed, lic-sim simulates the room world along the EuRoC V1_01 motion once, with the
+paper's parameters (IMU 200 Hz, camera 10 Hz, LiDAR 7 Hz = 420 rpm) and --perturb-calib (which
+only changes estimator.yaml). Six estimator configurations are derived from that one recording:
+
+  true w/ calib      true calibration, online calibration on,  IMU + camera + LiDAR
+  bad w/ calib       perturbed calibration, online calibration on
+  bad w/o calib      perturbed calibration, online calibration off
+  true w/o calib     true calibration, online calibration off
+  IC true w/o calib  IMU + camera only, true calibration, off
+  LI true w/ calib   IMU + LiDAR only, true calibration, on
+  (LI bad w/ calib   IMU + LiDAR only, perturbed, on: --configs LI_bad_w_calib, with --yaw-only
+                     the paper's degenerate-motion experiment)
+
+Every (seed, configuration) is replayed by lic-replay (--jobs in parallel), evaluated by lic-eval
+(ATE posyaw, NEES first-pose aligned, docs/evaluation.md), and the MSCKF / SLAM planes per scan
+come from lic-replay's STATS.csv. The table goes to stdout, OUT/table.md and, with --results,
+to a Markdown report beside the paper's numbers (docs/results.md).
+"""
+import argparse
+import concurrent.futures
+import copy
+import csv
+import datetime
+import json
+import math
+import os
+import pathlib
+import subprocess
+import sys
+import time
+
+import yaml
+
+REPO = pathlib.Path(__file__).resolve().parents[2]
+
+# name, calibration source, online calibration, sensors
+CONFIGS = [
+    ("true w/ calib", "true", True, "imu,camera,lidar"),
+    ("bad w/ calib", "bad", True, "imu,camera,lidar"),
+    ("bad w/o calib", "bad", False, "imu,camera,lidar"),
+    ("true w/o calib", "true", False, "imu,camera,lidar"),
+    ("IC true w/o calib", "true", False, "imu,camera"),
+    ("LI true w/ calib", "true", True, "imu,lidar"),
+]
+TABLE_CONFIGS = [c[0] for c in CONFIGS]
+# Not in the table: the degenerate-motion experiment (--yaw-only --configs LI_bad_w_calib).
+CONFIGS.append(("LI bad w/ calib", "bad", True, "imu,lidar"))
+
+# The paper's Table (ATE deg, ATE m, Ori. NEES, Pos. NEES); it gives no LI row and the plane
+# counts only for the full system: 14.61 MSCKF and 1.60 SLAM planes per scan.
+PAPER = {
+    "true w/ calib": (0.118, 0.020, 2.210, 0.185),
+    "bad w/ calib": (0.129, 0.021, 2.216, 0.221),
+    "bad w/o calib": (0.148, 0.024, 2.677, 0.246),
+    "true w/o calib": (0.122, 0.021, 2.233, 0.208),
+    "IC true w/o calib": (0.159, 0.027, 2.237, 0.314),
+}
+PAPER_PLANES = (14.61, 1.60)
+
+# calibration_true.yaml carries the estimator-form keys too (tools/sim/src/outputs.cpp).
+CALIB_KEYS = {"camera": ("cam0", ("R_CtoI", "p_IinC", "dt_CtoI")),
+              "lidar": ("lidar0", ("R_LtoI", "p_IinL", "dt_LtoI"))}
+
+
+def slug(name):
+    return name.replace(" ", "_").replace("/", "")
+
+
+def log(msg):
+    print(f"lic-montecarlo: {msg}", file=sys.stderr, flush=True)
+
+
+def run(cmd, log_file):
+    with open(log_file, "w") as f:
+        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
+    if r.returncode != 0:
+        raise RuntimeError(f"{' '.join(map(str, cmd))} exited with {r.returncode} (log: {log_file})")
+
+
+def simulate(args, seed, sim_dir):
+    if (sim_dir / "estimator.yaml").exists() and (sim_dir / "recording.yaml").exists() and args.reuse:
+        return
+    sim_dir.mkdir(parents=True, exist_ok=True)
+    cmd = ["nice", "-n", str(args.nice), str(args.sim_exe), "--out", str(sim_dir),
+           "--trajectory", str(args.trajectory), "--world", "room", "--seed", str(seed),
+           "--imu-rate", "200", "--camera-rate", "10", "--lidar-rpm", "420", "--perturb-calib"]
+    if args.duration:
+        cmd += ["--duration", str(args.duration)]
+    if args.yaw_only:
+        cmd += ["--yaw-only"]
+    run(cmd, sim_dir.parent / f"{sim_dir.name}.sim.log")
+
+
+def derive_config(sim_dir, source, online, out_file):
+    """estimator.yaml of the recording with the true or the perturbed calibration, online
+    calibration on or off (the only two knobs the table varies)."""
+    config = yaml.safe_load((sim_dir / "estimator.yaml").read_text())
+    truth = yaml.safe_load((sim_dir / "calibration_true.yaml").read_text())
+    for section, (sensor, keys) in CALIB_KEYS.items():
+        calib = config[section]["calibration"]
+        if source == "true":
+            for k in keys:
+                calib[k] = copy.deepcopy(truth[sensor][k])
+        calib["estimate_extrinsics"] = online
+        calib["estimate_time_offset"] = online
+    out_file.write_text(yaml.safe_dump(config, sort_keys=False))
+
+
+def link(target, name):
+    if name.is_symlink() or name.exists():
+        name.unlink()
+    name.symlink_to(os.path.relpath(target, name.parent))
+
+
+def replay(args, sim_dir, run_dir, config_row):
+    name, source, online, sensors = config_row
+    run_dir.mkdir(parents=True, exist_ok=True)
+    derive_config(sim_dir, source, online, run_dir / "estimator.yaml")
+    link(sim_dir / "groundtruth.txt", run_dir / "groundtruth.txt")
+    link(sim_dir / "calibration_true.yaml", run_dir / "calibration.yaml")
+    cmd = ["nice", "-n", str(args.nice), str(args.replay_exe),
+           "--config", str(run_dir / "estimator.yaml"), "--recording", str(sim_dir),
+           "--sensors", sensors, "--trajectory-out", str(run_dir / "EST.txt"),
+           "--covariance-out", str(run_dir / "COV.txt"), "--calibration-out", str(run_dir / "CALIB.txt"),
+           "--stats-out", str(run_dir / "STATS.csv")]
+    t0 = time.monotonic()
+    run(cmd, run_dir / "replay.log")
+    return time.monotonic() - t0
+
+
+def planes_per_scan(run_dirs):
+    msckf, slam, scans = 0, 0, 0
+    for d in run_dirs:
+        with open(d / "STATS.csv") as f:
+            for row in csv.DictReader(f):
+                if row["sensor"].startswith("lidar"):
+                    scans += 1
+                    msckf += int(row["msckf_planes"])
+                    slam += int(row["slam_planes"])
+    if scans == 0:
+        return math.nan, math.nan
+    return msckf / scans, slam / scans
+
+
+def evaluate(args, name, run_dirs, out_dir):
+    json_file = out_dir / f"{slug(name)}.json"
+    cmd = [str(args.eval_exe), "--runs", *map(str, run_dirs), "--json", str(json_file)]
+    if args.plots:
+        cmd += ["--plots", str(out_dir / "plots" / slug(name))]
+    run(cmd, out_dir / f"{slug(name)}.eval.log")
+    mean = json.loads(json_file.read_text())["mean"]
+    msckf, slam = planes_per_scan(run_dirs)
+    return {"name": name, "runs": mean["runs"], "ate_deg": mean["ate_orientation_deg"],
+            "ate_m": mean["ate_position_m"], "nees_ori": mean.get("nees_orientation", math.nan),
+            "nees_pos": mean.get("nees_position", math.nan), "msckf_planes": msckf, "slam_planes": slam}
+
+
+def fmt(x, digits):
+    return "–" if x is None or (isinstance(x, float) and math.isnan(x)) else f"{x:.{digits}f}"
+
+
+def table(rows):
+    lines = ["| configuration | runs | ATE (deg) | ATE (m) | Ori. NEES | Pos. NEES | MSCKF planes / scan | SLAM planes / scan |",
+             "|---|--:|--:|--:|--:|--:|--:|--:|"]
+    for r in rows:
+        lines.append(f"| {r['name']} | {r['runs']} | {fmt(r['ate_deg'], 3)} | {fmt(r['ate_m'], 3)} | "
+                     f"{fmt(r['nees_ori'], 3)} | {fmt(r['nees_pos'], 3)} | {fmt(r['msckf_planes'], 2)} | "
+                     f"{fmt(r['slam_planes'], 2)} |")
+    return "\n".join(lines)
+
+
+def paper_table():
+    lines = ["| configuration | ATE (deg) | ATE (m) | Ori. NEES | Pos. NEES |", "|---|--:|--:|--:|--:|"]
+    for name, v in PAPER.items():
+        lines.append(f"| {name} | " + " | ".join(f"{x:.3f}" for x in v) + " |")
+    return "\n".join(lines) + (f"\n\nPlanes per scan (full system): {PAPER_PLANES[0]} MSCKF, "
+                               f"{PAPER_PLANES[1]} SLAM.")
+
+
+def git_commit():
+    try:
+        head = subprocess.run(["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True,
+                              text=True, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"],
+                               capture_output=True, text=True).stdout.strip()
+        return head + (" (with uncommitted changes)" if dirty else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+
+
+def write_results(args, rows, wall_s, path):
+    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    duration = f"{args.duration} s of" if args.duration else "the whole"
+    text = f"""# Results: Monte-Carlo table (paper Sec. VI)
+
+Produced by `tools/montecarlo/lic_montecarlo.py` (docs/evaluation.md, *Monte-Carlo runner*);
+do not edit by hand, rerun it.
+
+- commit: `{git_commit()}`, date: {date}
+- {args.seeds} seeds (first seed {args.first_seed}), {duration} EuRoC V1_01 motion{' (yaw only)' if args.yaw_only else ''},
+  room world; IMU 200 Hz, camera 10 Hz, LiDAR 7 Hz (420 rpm); "bad" = lic-sim --perturb-calib
+  (0.001 rad, 0.01 m, 0.01 s per axis, camera and LiDAR)
+- ATE: posyaw alignment over the whole run; NEES: first-pose alignment, time average, then the
+  mean over the runs (lic-eval)
+- wall time {wall_s / 60:.1f} min with {args.jobs} parallel jobs
+
+## licd
+
+{table(rows)}
+
+## The paper (Zuo et al., IROS 2020, Table "Averaged ATE and NEES over 12 simulation runs")
+
+{paper_table()}
+"""
+    path.write_text(text)
+
+
+def main():
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--bin", type=pathlib.Path, default=REPO / "build", help="build directory (default: build/)")
+    for tool, sub_path in (("sim", "tools/sim/lic-sim"), ("replay", "tools/replay/lic-replay"),
+                           ("eval", "tools/eval/lic-eval")):
+        p.add_argument(f"--{tool}-exe", type=pathlib.Path, help=f"default: BIN/{sub_path}")
+    p.add_argument("--out", type=pathlib.Path, default=pathlib.Path("montecarlo"), help="output directory")
+    p.add_argument("--seeds", type=int, default=12)
+    p.add_argument("--first-seed", type=int, default=1)
+    p.add_argument("--duration", type=float, default=None, help="s of the motion (default: whole V1_01)")
+    p.add_argument("--trajectory", type=pathlib.Path,
+                   default=pathlib.Path(os.environ.get("LICD_SHARED_DATA_DIR", REPO.parent / "shared/data"))
+                   / "trajectories/euroc_V1_01_easy.txt")
+    p.add_argument("--configs", default=",".join(slug(c) for c in TABLE_CONFIGS),
+                   help="comma-separated subset of: " + ", ".join(slug(c[0]) for c in CONFIGS))
+    p.add_argument("--jobs", type=int, default=2)
+    p.add_argument("--nice", type=int, default=10)
+    p.add_argument("--yaw-only", action="store_true", help="lic-sim --yaw-only (degenerate motion)")
+    p.add_argument("--reuse", action="store_true", help="keep recordings already in OUT/sim")
+    p.add_argument("--plots", action="store_true", help="lic-eval plots per configuration in OUT/plots")
+    p.add_argument("--results", type=pathlib.Path, help="write the Markdown report here (e.g. docs/results.md)")
+    args = p.parse_args()
+    args.sim_exe = args.sim_exe or args.bin / "tools/sim/lic-sim"
+    args.replay_exe = args.replay_exe or args.bin / "tools/replay/lic-replay"
+    args.eval_exe = args.eval_exe or args.bin / "tools/eval/lic-eval"
+    wanted = args.configs.split(",")
+    configs = [c for c in CONFIGS if slug(c[0]) in wanted]
+    if len(configs) != len(wanted) or args.seeds < 1 or args.jobs < 1:
+        p.error("unknown configuration in --configs, or --seeds/--jobs < 1")
+    if not args.trajectory.exists():
+        p.error(f"trajectory {args.trajectory} not found (set LICD_SHARED_DATA_DIR or --trajectory)")
+    args.out.mkdir(parents=True, exist_ok=True)
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    sim_dirs = {s: args.out / "sim" / f"seed{s:02d}" for s in seeds}
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
+        # Each replay waits for its recording; recordings and replays share the job slots.
+        sims = {s: pool.submit(simulate, args, s, d) for s, d in sim_dirs.items()}
+        for f in sims.values():
+            f.result()
+        log(f"{len(sims)} recordings in {time.monotonic() - t0:.0f} s")
+        jobs = {}
+        for c in configs:
+            for s in seeds:
+                jobs[(c[0], s)] = pool.submit(replay, args, sim_dirs[s], args.out / slug(c[0]) / f"seed{s:02d}", c)
+        for (name, s), f in jobs.items():
+            log(f"{name} seed {s}: replay {f.result():.0f} s")
+    rows = [evaluate(args, c[0], [args.out / slug(c[0]) / f"seed{s:02d}" for s in seeds], args.out) for c in configs]
+    wall_s = time.monotonic() - t0
+    print(table(rows))
+    (args.out / "table.md").write_text(table(rows) + "\n")
+    (args.out / "table.json").write_text(json.dumps(rows, indent=1))
+    log(f"wall time {wall_s:.0f} s")
+    if args.results:
+        write_results(args, rows, wall_s, args.results)
+        log(f"wrote {args.results}")
+    return 0
+
+
+if __name__ == "__main__":
+    try:
+        sys.exit(main())
+    except RuntimeError as e:
+        log(f"error: {e}")
+        sys.exit(1)
