@@ -20,3 +20,12 @@ if(TARGET lic-replay AND TARGET lic-sim AND TARGET lic-eval AND LICD_PYTHON3)
                    ${PROJECT_BINARY_DIR} ${LICD_MC_SMOKE_DIR})
   set_tests_properties(test_runtime_stats PROPERTIES TIMEOUT 120 FIXTURES_REQUIRED montecarlo_smoke)
 endif()
+# Degenerate motion (yaw only), LiDAR-inertial with online calibration from perturbed values:
+# every LiDAR-IMU calibration component converges except p_IinL.z (2 seeds x 40 s).
+if(TARGET lic-replay AND TARGET lic-sim AND TARGET lic-eval AND LICD_PYTHON3)
+  add_test(NAME test_degenerate_calibration
+           COMMAND ${LICD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_degenerate_calibration.py ${PROJECT_SOURCE_DIR}
+                   ${PROJECT_BINARY_DIR} ${CMAKE_CURRENT_BINARY_DIR}/degenerate
+                   ${LICD_SHARED_DATA_DIR}/trajectories/euroc_V1_01_easy.txt 2 40)
+  set_tests_properties(test_degenerate_calibration PROPERTIES TIMEOUT 300)
+endif()
