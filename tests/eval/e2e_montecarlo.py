@@ -61,6 +61,7 @@ def check_table(source, build, out, trajectory):
     for name in ROWS:
         check(f"| {name} |" in report, f"results.md has the row {name}")
     check("0.118" in report and "commit: `" in report, "results.md has the paper's numbers and the commit")
+    check("| LiDAR-IMU | plane tracking |" in report, "results.md has the runtime table")
 
     # The derived configurations: "true" = calibration_true.yaml, "bad" = lic-sim's perturbed
     # estimator.yaml, "w/o calib" = estimation switched off; nothing else changes.

@@ -36,6 +36,8 @@ import time
 import yaml
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(REPO / "tools/eval"))
+import runtime_report  # noqa: E402  (tools/eval/runtime_report.py)
 
 # name, calibration source, online calibration, sensors
 CONFIGS = [
@@ -192,7 +194,18 @@ def git_commit():
         return "unknown"
 
 
-def write_results(args, rows, wall_s, path):
+def runtime_section(args, seeds):
+    """Per-stage CPU times of the full system (true w/ calib) over all seeds, if it ran."""
+    stats = [args.out / slug(CONFIGS[0][0]) / f"seed{s:02d}/STATS.csv" for s in seeds]
+    stats = [p for p in stats if p.exists()]
+    if not stats:
+        return ""
+    data = runtime_report.read_stats(stats)
+    return (f"\n## Runtime (true w/ calib, {len(stats)} runs, thread CPU per update)\n\n"
+            + runtime_report.markdown(runtime_report.summary(data), data) + "\n")
+
+
+def write_results(args, rows, wall_s, path, seeds):
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     duration = f"{args.duration} s of" if args.duration else "the whole"
     text = f"""# Results: Monte-Carlo table (paper Sec. VI)
@@ -206,7 +219,7 @@ do not edit by hand, rerun it.
   (0.001 rad, 0.01 m, 0.01 s per axis, camera and LiDAR)
 - ATE: posyaw alignment over the whole run; NEES: first-pose alignment, time average, then the
   mean over the runs (lic-eval)
-- wall time {wall_s / 60:.1f} min with {args.jobs} parallel jobs
+- wall time {wall_s / 60:.1f} min with {args.jobs} parallel jobs{' (evaluation only, --report-only)' if args.report_only else ''}
 
 ## licd
 
@@ -215,8 +228,24 @@ do not edit by hand, rerun it.
 ## The paper (Zuo et al., IROS 2020, Table "Averaged ATE and NEES over 12 simulation runs")
 
 {paper_table()}
-"""
+{runtime_section(args, seeds)}"""
     path.write_text(text)
+
+
+def simulate_and_replay(args, seeds, sim_dirs, configs):
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
+        # Each replay waits for its recording; recordings and replays share the job slots.
+        sims = {s: pool.submit(simulate, args, s, d) for s, d in sim_dirs.items()}
+        for f in sims.values():
+            f.result()
+        log(f"{len(sims)} recordings in {time.monotonic() - t0:.0f} s")
+        jobs = {}
+        for c in configs:
+            for s in seeds:
+                jobs[(c[0], s)] = pool.submit(replay, args, sim_dirs[s], args.out / slug(c[0]) / f"seed{s:02d}", c)
+        for (name, s), f in jobs.items():
+            log(f"{name} seed {s}: replay {f.result():.0f} s")
 
 
 def main():
@@ -238,6 +267,8 @@ def main():
     p.add_argument("--nice", type=int, default=10)
     p.add_argument("--yaw-only", action="store_true", help="lic-sim --yaw-only (degenerate motion)")
     p.add_argument("--reuse", action="store_true", help="keep recordings already in OUT/sim")
+    p.add_argument("--report-only", action="store_true",
+                   help="evaluate the replays already in OUT (no simulation, no replay)")
     p.add_argument("--plots", action="store_true", help="lic-eval plots per configuration in OUT/plots")
     p.add_argument("--results", type=pathlib.Path, help="write the Markdown report here (e.g. docs/results.md)")
     args = p.parse_args()
@@ -254,18 +285,8 @@ def main():
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     sim_dirs = {s: args.out / "sim" / f"seed{s:02d}" for s in seeds}
     t0 = time.monotonic()
-    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        # Each replay waits for its recording; recordings and replays share the job slots.
-        sims = {s: pool.submit(simulate, args, s, d) for s, d in sim_dirs.items()}
-        for f in sims.values():
-            f.result()
-        log(f"{len(sims)} recordings in {time.monotonic() - t0:.0f} s")
-        jobs = {}
-        for c in configs:
-            for s in seeds:
-                jobs[(c[0], s)] = pool.submit(replay, args, sim_dirs[s], args.out / slug(c[0]) / f"seed{s:02d}", c)
-        for (name, s), f in jobs.items():
-            log(f"{name} seed {s}: replay {f.result():.0f} s")
+    if not args.report_only:
+        simulate_and_replay(args, seeds, sim_dirs, configs)
     rows = [evaluate(args, c[0], [args.out / slug(c[0]) / f"seed{s:02d}" for s in seeds], args.out) for c in configs]
     wall_s = time.monotonic() - t0
     print(table(rows))
@@ -273,7 +294,7 @@ def main():
     (args.out / "table.json").write_text(json.dumps(rows, indent=1))
     log(f"wall time {wall_s:.0f} s")
     if args.results:
-        write_results(args, rows, wall_s, args.results)
+        write_results(args, rows, wall_s, args.results, seeds)
         log(f"wrote {args.results}")
     return 0
 
@@ -281,6 +302,6 @@ def main():
 if __name__ == "__main__":
     try:
         sys.exit(main())
-    except RuntimeError as e:
+    except (RuntimeError, runtime_report.StatsError) as e:
         log(f"error: {e}")
         sys.exit(1)
