@@ -42,6 +42,7 @@ camera:
   focal_length_px: 1400.0          # of the 1920x1200 camera; set from its calibration
   max_clones: 11                   # Table IV
   max_slam_points: 20              # Table IV
+  max_slam_updates: 20             # updates before a SLAM point is retired (KLT drift, docs/vio-tuning.md)
   max_msckf_features: 60
   chi2_multiplier: 1.0
   time_offset_model: clone_jacobian

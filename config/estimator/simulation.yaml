@@ -40,6 +40,7 @@ camera:                            # 10 Hz
   focal_length_px: 458.654         # EuRoC cam0 fx (lic-sim uses the EuRoC camera)
   max_clones: 11                   # Table I
   max_slam_points: 12              # Table I (simulation)
+  max_slam_updates: 20             # updates before a SLAM point is retired (KLT drift, docs/vio-tuning.md)
   max_msckf_features: 60
   chi2_multiplier: 1.0
   time_offset_model: clone_jacobian
