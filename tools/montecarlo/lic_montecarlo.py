@@ -205,21 +205,27 @@ def runtime_section(args, seeds):
             + runtime_report.markdown(runtime_report.summary(data), data) + "\n")
 
 
-def write_results(args, rows, wall_s, path, seeds):
-    date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+def utc_now():
+    return datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+
+
+def write_results(args, rows, path, seeds):
+    # The commit, date and wall time of the replays (OUT/run.json), also with --report-only.
+    run_info = json.loads((args.out / "run.json").read_text())
+    commit, date, wall_s = run_info["commit"], run_info["date"], run_info["wall_s"]
     duration = f"{args.duration} s of" if args.duration else "the whole"
     text = f"""# Results: Monte-Carlo table (paper Sec. VI)
 
 Produced by `tools/montecarlo/lic_montecarlo.py` (docs/evaluation.md, *Monte-Carlo runner*);
 do not edit by hand, rerun it.
 
-- commit: `{git_commit()}`, date: {date}
+- commit: `{commit}`, date: {date} (simulation and replays){'; report written ' + utc_now() if args.report_only else ''}
 - {args.seeds} seeds (first seed {args.first_seed}), {duration} EuRoC V1_01 motion{' (yaw only)' if args.yaw_only else ''},
   room world; IMU 200 Hz, camera 10 Hz, LiDAR 7 Hz (420 rpm); "bad" = lic-sim --perturb-calib
   (0.001 rad, 0.01 m, 0.01 s per axis, camera and LiDAR)
 - ATE: posyaw alignment over the whole run; NEES: first-pose alignment, time average, then the
   mean over the runs (lic-eval)
-- wall time {wall_s / 60:.1f} min with {args.jobs} parallel jobs{' (evaluation only, --report-only)' if args.report_only else ''}
+- wall time of the simulations and replays {wall_s / 60:.1f} min with {run_info["jobs"]} parallel jobs
 
 ## licd
 
@@ -234,6 +240,7 @@ do not edit by hand, rerun it.
 
 def simulate_and_replay(args, seeds, sim_dirs, configs):
     t0 = time.monotonic()
+    commit, date = git_commit(), utc_now()
     with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
         # Each replay waits for its recording; recordings and replays share the job slots.
         sims = {s: pool.submit(simulate, args, s, d) for s, d in sim_dirs.items()}
@@ -246,6 +253,8 @@ def simulate_and_replay(args, seeds, sim_dirs, configs):
                 jobs[(c[0], s)] = pool.submit(replay, args, sim_dirs[s], args.out / slug(c[0]) / f"seed{s:02d}", c)
         for (name, s), f in jobs.items():
             log(f"{name} seed {s}: replay {f.result():.0f} s")
+    info = {"commit": commit, "date": date, "wall_s": time.monotonic() - t0, "jobs": args.jobs}
+    (args.out / "run.json").write_text(json.dumps(info) + "\n")
 
 
 def main():
@@ -288,13 +297,12 @@ def main():
     if not args.report_only:
         simulate_and_replay(args, seeds, sim_dirs, configs)
     rows = [evaluate(args, c[0], [args.out / slug(c[0]) / f"seed{s:02d}" for s in seeds], args.out) for c in configs]
-    wall_s = time.monotonic() - t0
     print(table(rows))
     (args.out / "table.md").write_text(table(rows) + "\n")
     (args.out / "table.json").write_text(json.dumps(rows, indent=1))
-    log(f"wall time {wall_s:.0f} s")
+    log(f"wall time {time.monotonic() - t0:.0f} s")
     if args.results:
-        write_results(args, rows, wall_s, args.results, seeds)
+        write_results(args, rows, args.results, seeds)
         log(f"wrote {args.results}")
     return 0
 
