@@ -47,6 +47,42 @@ void block_sincos(int azimuth_cdeg, int& previous_cdeg, double& c, double& s) {
   previous_cdeg = azimuth_cdeg;
 }
 
+// Pass 1 of a block, branch-free over all 32 channels: point and azimuth per channel. Cloned
+// for AVX2 (4 doubles per operation instead of SSE2's 2) and picked at load time; no FMA, so
+// every clone gives bit-identical results.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define LICD_VLP16_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define LICD_VLP16_CLONES
+#endif
+struct BlockPoints {
+  alignas(32) std::array<double, kChannelsPerBlock> x, y, z, d, azimuth;
+};
+struct BlockGeometry {
+  const double* __restrict cos_elevation;
+  const double* __restrict sin_elevation;
+  const double* __restrict vertical_offset_m;
+  const double* __restrict cos_d;  // of each channel's azimuth advance within the block
+  const double* __restrict sin_d;
+  const double* __restrict block_fraction;
+};
+LICD_VLP16_CLONES void block_points(const std::uint16_t* __restrict distance_2mm,
+                                    const BlockGeometry& g, double cos0, double sin0,
+                                    double azimuth0_deg, double gap_deg,
+                                    BlockPoints& __restrict out) {
+  for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
+    const double cos_a = cos0 * g.cos_d[c] - sin0 * g.sin_d[c];  // cos(alpha0 + delta)
+    const double sin_a = sin0 * g.cos_d[c] + cos0 * g.sin_d[c];  // sin(alpha0 + delta)
+    const double d = distance_2mm[c] * kDistanceUnitM;
+    const double xy = d * g.cos_elevation[c];
+    out.d[c] = d;
+    out.x[c] = xy * cos_a;
+    out.y[c] = -xy * sin_a;
+    out.z[c] = d * g.sin_elevation[c] + g.vertical_offset_m[c];
+    out.azimuth[c] = azimuth0_deg + gap_deg * g.block_fraction[c];  // wrapped in pass 2
+  }
+}
+
 }  // namespace
 
 // The table is the same for every decoder: built once (thread-safe static), 150 KB.
@@ -167,21 +203,13 @@ void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap
                                  DecodedPacket& out) const {
   const RawBlock& raw = packet.blocks[static_cast<std::size_t>(block)];
   const AdvanceRotation& rot = (*advance_rotation_)[static_cast<std::size_t>(gap_cdeg)];
-  // Pass 1, branch-free over all 32 channels (vectorizes): point and azimuth.
-  // Every element is written below: no value-initialization (it showed up as rep stos).
-  alignas(16) std::array<double, kChannelsPerBlock> x, y, z, d, azimuth;
-  const double azimuth0_deg = raw.azimuth_cdeg * 0.01;
-  const double gap_deg = gap_cdeg * 0.01;
-  for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
-    const double cos_a = cos0 * rot.cos_d[c] - sin0 * rot.sin_d[c];  // cos(alpha0 + delta)
-    const double sin_a = sin0 * rot.cos_d[c] + cos0 * rot.sin_d[c];  // sin(alpha0 + delta)
-    d[c] = raw.distance_2mm[c] * kDistanceUnitM;
-    const double xy = d[c] * table.cos_elevation[c];
-    x[c] = xy * cos_a;
-    y[c] = -xy * sin_a;
-    z[c] = d[c] * table.sin_elevation[c] + table.vertical_offset_m[c];
-    azimuth[c] = azimuth0_deg + gap_deg * block_fraction_[c];
-  }
+  // Every element is written by block_points: no value-initialization (it showed up as rep stos).
+  BlockPoints pts;
+  const BlockGeometry geometry{table.cos_elevation.data(), table.sin_elevation.data(),
+                               table.vertical_offset_m.data(), rot.cos_d.data(),
+                               rot.sin_d.data(), block_fraction_.data()};
+  block_points(raw.distance_2mm.data(), geometry, cos0, sin0, raw.azimuth_cdeg * 0.01,
+               gap_cdeg * 0.01, pts);
   // Pass 2: keep the returns (distance > 0, dual-return selection), packed in order.
   const bool dual = packet.return_mode == ReturnMode::Dual;
   // firing_offset_us(mode, block, 0) in whole nanoseconds (55.296 us per sequence).
@@ -192,12 +220,12 @@ void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap
     if (raw.distance_2mm[c] == 0) continue;
     if (dual && !keep_return(packet, block, static_cast<int>(c))) continue;
     DecodedReturn& r = out.returns[n++];
-    r.x = x[c];
-    r.y = y[c];
-    r.z = z[c];
+    r.x = pts.x[c];
+    r.y = pts.y[c];
+    r.z = pts.z[c];
     r.time_offset_ns = block_time_ns + channel_offset_ns_[c];
-    r.azimuth_deg = azimuth[c] >= 360.0 ? azimuth[c] - 360.0 : azimuth[c];
-    r.distance_m = d[c];
+    r.azimuth_deg = pts.azimuth[c] >= 360.0 ? pts.azimuth[c] - 360.0 : pts.azimuth[c];
+    r.distance_m = pts.d[c];
     r.block = static_cast<std::uint8_t>(block);
     r.channel = static_cast<std::uint8_t>(c);
     r.laser = static_cast<std::uint8_t>(c % kLasers);
@@ -225,6 +253,10 @@ void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
     block_sincos(packet.blocks[static_cast<std::size_t>(b)].azimuth_cdeg, previous_azimuth, cos0,
                  sin0);
     decode_block(packet, b, gap, table, cos0, sin0, out);
+    out.block_azimuth_deg[static_cast<std::size_t>(b)] =
+        packet.blocks[static_cast<std::size_t>(b)].azimuth_cdeg * 0.01;
+    out.block_advance_deg[static_cast<std::size_t>(b)] =
+        gap * 0.01 * block_fraction_[kChannelsPerBlock - 1];
   }
   ++stats_.packets;
   stats_.returns += out.count;

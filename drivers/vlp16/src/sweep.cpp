@@ -126,6 +126,51 @@ bool SweepAssembler::crosses_cut(const DecodedReturn& r, std::int64_t t_ns) {
   return crossed;
 }
 
+// Conservative: false only when no return of the packet can be the one that crosses the cut.
+// Each block's returns lie in [rel0, rel0 + advance] (relative to the cut); if all of them and
+// the previous return fit in less than 180 degrees without wrapping past 360, no step between
+// consecutive returns drops by more than 180 degrees, which a crossing needs (crosses_cut).
+bool SweepAssembler::may_cross_cut(const DecodedPacket& packet) const {
+  if (prev_rel_deg_ < 0.0) return true;
+  double lo = prev_rel_deg_, hi = prev_rel_deg_;
+  for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
+    double rel0 = packet.block_azimuth_deg[b] - cut_deg_;
+    if (rel0 < 0.0) rel0 += 360.0;
+    const double rel1 = rel0 + packet.block_advance_deg[b];
+    if (rel1 >= 359.9) return true;  // margin for rounding: the exact path decides
+    lo = std::min(lo, rel0);
+    hi = std::max(hi, rel1);
+  }
+  return hi - lo > 179.9;
+}
+
+// Single-return packet without a cut: every return joins the current sweep in order (their
+// times increase and follow every earlier firing), exactly as the per-return path would place
+// them; the cut detector's state ends at the last return.
+void SweepAssembler::append_uncut(const DecodedPacket& packet, std::int64_t packet_sensor_ns) {
+  if (packet.count == 0) return;
+  std::vector<LidarPoint>& points = current_.sweep.points;
+  const std::int64_t base_ns = packet_sensor_ns - current_.sweep.stamp.sensor_ns;
+  constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+  for (const DecodedReturn& r : packet.view()) {
+    LidarPoint& p = points.emplace_back();  // in place: see push()
+    p.x = static_cast<float>(r.x);
+    p.y = static_cast<float>(r.y);
+    p.z = static_cast<float>(r.z);
+    p.time_offset_s = static_cast<float>(static_cast<double>(base_ns + r.time_offset_ns) * 1e-9);
+    p.azimuth_rad = static_cast<float>(r.azimuth_deg * kRadPerDeg);
+    p.range_m = static_cast<float>(r.distance_m);
+    p.intensity = r.reflectivity;
+    p.ring = r.ring;
+  }
+  const DecodedReturn& last = packet.returns[packet.count - 1];
+  newest_return_ns_ = packet_sensor_ns + last.time_offset_ns;
+  double rel = last.azimuth_deg - cut_deg_;
+  if (rel < 0.0) rel += 360.0;
+  prev_rel_deg_ = rel;
+  current_.got_points_from_packet = true;
+}
+
 void SweepAssembler::add(const DecodedPacket& packet, std::int64_t packet_sensor_ns,
                          std::int64_t arrival_ns) {
   const PacketContinuity::Verdict verdict = continuity_.check(packet.return_mode, packet_sensor_ns);
@@ -162,6 +207,11 @@ void SweepAssembler::add(const DecodedPacket& packet, std::int64_t packet_sensor
     current_.sweep.packets_lost += static_cast<std::uint32_t>(lost);
   }
   current_.got_points_from_packet = false;
+  if (packet.return_mode != ReturnMode::Dual && !may_cross_cut(packet)) {
+    append_uncut(packet, packet_sensor_ns);  // ~99% of packets: no per-return cut logic
+    ++current_.sweep.packets;
+    return;
+  }
 
   bool first_checked = true;
   for (const DecodedReturn& r : packet.view()) {

@@ -57,6 +57,9 @@ struct DecodedPacket {
   Model model = Model::Vlp16;
   std::size_t count = 0;
   std::array<DecodedReturn, kReturnsPerPacket> returns{};
+  // Every return of block b has an azimuth in [block_azimuth_deg[b], + block_advance_deg[b]]
+  // (before wrapping at 360): lets sweep assembly rule out a cut without looking at returns.
+  std::array<double, kBlocksPerPacket> block_azimuth_deg{}, block_advance_deg{};
 
   std::span<const DecodedReturn> view() const { return {returns.data(), count}; }
 };

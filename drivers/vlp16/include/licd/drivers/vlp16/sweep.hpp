@@ -111,6 +111,8 @@ class SweepAssembler {
   void push(Building& b, const DecodedReturn& r, std::int64_t t_ns);
   void deliver(Building& b);
   bool crosses_cut(const DecodedReturn& r, std::int64_t t_ns);
+  bool may_cross_cut(const DecodedPacket& packet) const;
+  void append_uncut(const DecodedPacket& packet, std::int64_t packet_sensor_ns);
   void begin_at_cut(std::int64_t t_ns, std::int64_t arrival_ns, std::uint64_t lost_just_before);
   void restart();
 
