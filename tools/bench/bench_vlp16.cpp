@@ -3,12 +3,36 @@
 // per packet in steady state.
 #include <benchmark/benchmark.h>
 
+#include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <new>
 #include <vector>
 
 #include "licd/drivers/vlp16/driver.hpp"
 
+// Counting global operator new: the benchmarks report heap allocations per packet.
 namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+}  // namespace
+// Replacing both sides with malloc/free is consistent; GCC's check sees only the inlined free.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t size) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
+
+namespace {
+
+void report_allocations(benchmark::State& state, std::uint64_t before) {
+  state.counters["allocs_per_packet"] =
+      static_cast<double>(g_allocations.load() - before) / static_cast<double>(state.iterations());
+}
 
 using namespace licd::vlp16;
 
@@ -41,11 +65,13 @@ void BM_ParseAndDecode(benchmark::State& state) {
   RawDataPacket raw;
   DecodedPacket decoded;
   std::size_t i = 0;
+  const std::uint64_t allocations_before = g_allocations.load();
   for (auto _ : state) {
     const auto& bytes = stream[i++ % stream.size()];
     if (parse_data_packet(bytes, raw) == ParseStatus::Ok) decoder.decode(raw, decoded);
     benchmark::DoNotOptimize(decoded.returns[decoded.count - 1].z);
   }
+  report_allocations(state, allocations_before);
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
   state.counters["packets_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
@@ -56,13 +82,22 @@ BENCHMARK(BM_ParseAndDecode)
     ->Arg(static_cast<int>(ReturnMode::Strongest))
     ->Arg(static_cast<int>(ReturnMode::Dual));
 
-// The whole driver: datagram -> parse -> time -> decode -> sweep assembly (LidarPoints).
+// The whole driver: datagram -> parse -> time -> decode -> sweep assembly (LidarPoints). The
+// consumer hands each sweep's buffer back (Vlp16Driver::recycle), as the daemon does; the
+// first 2 s warm the buffers up, then steady state is measured.
 void BM_DriverToSweeps(benchmark::State& state) {
   const auto stream = make_stream(754 * 4, ReturnMode::Strongest);
   std::size_t points = 0;
-  Vlp16Driver driver({}, [&](licd::LidarSweep&& s) { points += s.points.size(); });
+  Vlp16Driver* self = nullptr;
+  Vlp16Driver driver({}, [&](licd::LidarSweep&& s) {
+    points += s.points.size();
+    self->recycle(std::move(s.points));
+  });
+  self = &driver;
   std::size_t i = 0;
   std::uint32_t hour_offset = 0;
+  for (; i < 754 * 2; ++i) driver.on_datagram(Datagram{stream[i], 0, 0, kDataPort});
+  const std::uint64_t allocations_before = g_allocations.load();
   for (auto _ : state) {
     auto bytes = stream[i % stream.size()];
     if (i % stream.size() == 0 && i > 0) hour_offset += 4000000;  // keep time moving forward
@@ -73,6 +108,7 @@ void BM_DriverToSweeps(benchmark::State& state) {
     ++i;
   }
   benchmark::DoNotOptimize(points);
+  report_allocations(state, allocations_before);
   state.counters["packets_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["x_sensor_rate"] = benchmark::Counter(
