@@ -11,7 +11,6 @@ namespace licd::vlp16 {
 namespace {
 
 constexpr double kRadPerTick = std::numbers::pi / 18000.0;
-constexpr std::int32_t kSequencePeriodNs = 55'296;
 constexpr int kMaxRotatedAdvance = 300;  // 3 deg: the series below stays exact to ~1e-11
 
 // sin and cos of the small in-block azimuth advance (< ~3 deg): a 5th/4th order series is
@@ -130,8 +129,22 @@ PacketDecoder::PacketDecoder(DecoderConfig config) : config_(std::move(config)) 
   for (int c = 0; c < kChannelsPerBlock; ++c) {
     block_fraction_[static_cast<std::size_t>(c)] =
         firing_offset_us(ReturnMode::Strongest, 0, c) / kBlockPeriodUs;
-    channel_offset_ns_[static_cast<std::size_t>(c)] =
-        static_cast<std::int32_t>(std::lround(firing_offset_us(ReturnMode::Strongest, 0, c) * 1e3));
+  }
+  // Ring order is the same for both models.
+  const ChannelTable& rings = channels_[static_cast<std::size_t>(Model::Vlp16)];
+  for (int dual = 0; dual < 2; ++dual) {
+    const ReturnMode mode = dual ? ReturnMode::Dual : ReturnMode::Strongest;
+    for (int b = 0; b < kBlocksPerPacket; ++b) {
+      for (int c = 0; c < kChannelsPerBlock; ++c) {
+        Firing& f = firings_[static_cast<std::size_t>(dual)]
+                            [static_cast<std::size_t>(b * kChannelsPerBlock + c)];
+        f.time_offset_ns = static_cast<std::int32_t>(std::lround(firing_offset_us(mode, b, c) * 1e3));
+        f.block = static_cast<std::uint8_t>(b);
+        f.channel = static_cast<std::uint8_t>(c);
+        f.laser = static_cast<std::uint8_t>(c % kLasers);
+        f.ring = rings.ring[static_cast<std::size_t>(c)];
+      }
+    }
   }
   advance_rotation_ = &advance_rotations(block_fraction_);
 }
@@ -210,28 +223,30 @@ void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap
                                rot.sin_d.data(), block_fraction_.data()};
   block_points(raw.distance_2mm.data(), geometry, cos0, sin0, raw.azimuth_cdeg * 0.01,
                gap_cdeg * 0.01, pts);
-  // Pass 2: keep the returns (distance > 0, dual-return selection), packed in order.
+  // Pass 2: keep the returns (distance > 0, dual-return selection), packed in order. Every
+  // slot is written and the count advances by the verdict: no branch on the data (real
+  // sweeps have many empty returns, in no predictable pattern).
   const bool dual = packet.return_mode == ReturnMode::Dual;
-  // firing_offset_us(mode, block, 0) in whole nanoseconds (55.296 us per sequence).
-  const std::int32_t block_time_ns = (dual ? block - block % 2 : 2 * block) * kSequencePeriodNs;
   const bool last_return = packet.return_mode == ReturnMode::Last || (dual && block % 2 == 0);
+  const Firing* firing = &firings_[dual ? 1 : 0][static_cast<std::size_t>(block * kChannelsPerBlock)];
   std::size_t n = out.count;
   for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
-    if (raw.distance_2mm[c] == 0) continue;
-    if (dual && !keep_return(packet, block, static_cast<int>(c))) continue;
-    DecodedReturn& r = out.returns[n++];
+    const bool keep = raw.distance_2mm[c] != 0 &&
+                      (!dual || keep_return(packet, block, static_cast<int>(c)));
+    DecodedReturn& r = out.returns[n];
     r.x = pts.x[c];
     r.y = pts.y[c];
     r.z = pts.z[c];
-    r.time_offset_ns = block_time_ns + channel_offset_ns_[c];
     r.azimuth_deg = pts.azimuth[c] >= 360.0 ? pts.azimuth[c] - 360.0 : pts.azimuth[c];
     r.distance_m = pts.d[c];
-    r.block = static_cast<std::uint8_t>(block);
-    r.channel = static_cast<std::uint8_t>(c);
-    r.laser = static_cast<std::uint8_t>(c % kLasers);
-    r.ring = table.ring[c];
+    r.time_offset_ns = firing[c].time_offset_ns;  // adjacent fields: one move
+    r.block = firing[c].block;
+    r.channel = firing[c].channel;
+    r.laser = firing[c].laser;
+    r.ring = firing[c].ring;
     r.reflectivity = raw.reflectivity[c];
     r.last_return = last_return;
+    n += keep ? 1 : 0;
   }
   out.count = n;
 }

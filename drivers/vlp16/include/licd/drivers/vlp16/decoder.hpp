@@ -36,10 +36,11 @@ struct DecoderConfig {
 
 struct DecodedReturn {
   double x = 0, y = 0, z = 0;  // m, LiDAR frame L (x forward, y left, z up)
-  std::int32_t time_offset_ns = 0;  // firing time minus the packet timestamp (exact: the
-                                    // firing grid is whole nanoseconds)
   double azimuth_deg = 0;      // interpolated azimuth, [0, 360), clockwise seen from above
   double distance_m = 0;
+  // The firing (contiguous, so the decoder copies them from its table in one move).
+  std::int32_t time_offset_ns = 0;  // firing time minus the packet timestamp (exact: the
+                                    // firing grid is whole nanoseconds)
   std::uint8_t block = 0;
   std::uint8_t channel = 0;  // 0..31 within the block
   std::uint8_t laser = 0;    // channel % 16
@@ -100,7 +101,12 @@ class PacketDecoder {
   DecoderConfig config_;
   std::array<ChannelTable, 2> channels_{};  // per Model
   std::array<double, kChannelsPerBlock> block_fraction_{};  // firing time / block period
-  std::array<std::int32_t, kChannelsPerBlock> channel_offset_ns_{};  // firing time in block
+  // A return's firing fields by [dual][block * 32 + channel], laid out as in DecodedReturn.
+  struct Firing {
+    std::int32_t time_offset_ns;
+    std::uint8_t block, channel, laser, ring;
+  };
+  std::array<std::array<Firing, kReturnsPerPacket>, 2> firings_{};
   static const std::vector<AdvanceRotation>& advance_rotations(
       const std::array<double, kChannelsPerBlock>& block_fraction);
   const std::vector<AdvanceRotation>* advance_rotation_ = nullptr;  // index: block advance
