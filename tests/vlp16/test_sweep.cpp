@@ -6,6 +6,7 @@
 #include <numbers>
 #include <vector>
 
+#include "licd/drivers/vlp16/driver.hpp"
 #include "licd/drivers/vlp16/sweep.hpp"
 #include "licd/drivers/vlp16/time.hpp"
 #include "vlp16_test_util.hpp"
@@ -187,6 +188,41 @@ TEST(Vlp16Sweep, HostTimeComesFromTheTranslator) {
   EXPECT_EQ(calls, 200);
   ASSERT_FALSE(h.sweeps.empty());
   for (const LidarSweep& s : h.sweeps) EXPECT_EQ(s.stamp.host_ns - s.stamp.sensor_ns, offset);
+}
+
+// The driver decodes packets without the cut straight into the sweep (decode_points); the
+// result must equal decoding to returns and assembling them, point for point, bit for bit.
+TEST(Vlp16Sweep, DriverDirectPathEqualsDecodeThenAssemble) {
+  auto packets = test::spin(800, 10.0, ReturnMode::Strongest, 1000, 12345.0);
+  for (std::size_t k = 0; k < packets.size(); k += 7) {  // empty returns here and there
+    packets[k].blocks[k % kBlocksPerPacket].distance_2mm.fill(0);
+    packets[k].blocks[(k + 5) % kBlocksPerPacket].distance_2mm[k % kChannelsPerBlock] = 0;
+  }
+  packets[300].return_mode = ReturnMode::Last;
+  Harness h;
+  h.feed_all(packets);
+  std::vector<LidarSweep> direct;
+  Vlp16Driver driver({}, [&](LidarSweep&& s) { direct.push_back(std::move(s)); });
+  for (const auto& p : packets) {
+    const auto bytes = test::encode(p);
+    driver.on_datagram(Datagram{bytes, 0, 0, kDataPort});
+  }
+  ASSERT_EQ(direct.size(), h.sweeps.size());
+  ASSERT_GE(direct.size(), 8U);
+  for (std::size_t i = 0; i < direct.size(); ++i) {
+    EXPECT_EQ(direct[i].stamp.sensor_ns, h.sweeps[i].stamp.sensor_ns);
+    EXPECT_EQ(direct[i].packets, h.sweeps[i].packets);
+    ASSERT_EQ(direct[i].points.size(), h.sweeps[i].points.size());
+    for (std::size_t j = 0; j < direct[i].points.size(); ++j) {
+      const LidarPoint& a = direct[i].points[j];
+      const LidarPoint& b = h.sweeps[i].points[j];
+      ASSERT_TRUE(a.x == b.x && a.y == b.y && a.z == b.z && a.time_offset_s == b.time_offset_s &&
+                  a.azimuth_rad == b.azimuth_rad && a.range_m == b.range_m &&
+                  a.intensity == b.intensity && a.ring == b.ring)
+          << "sweep " << i << " point " << j;
+    }
+  }
+  EXPECT_EQ(driver.stats().decoder.returns, h.decoder.stats().returns);
 }
 
 TEST(Vlp16Sweep, FlushDeliversTheSweepInProgress) {

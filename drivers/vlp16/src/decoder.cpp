@@ -176,18 +176,14 @@ Model PacketDecoder::resolve_model(std::uint8_t product_id) {
 // Azimuth advance from this block (pair) to the next, in ticks; the last block(s) reuse the
 // previous advance, as the manual prescribes.
 int PacketDecoder::block_gap_cdeg(const RawDataPacket& packet, int block, int step,
-                                  int& last_gap) {
+                                  int& last_gap) const {
   const int next = block + step;
   if (next < kBlocksPerPacket) {
     const int a0 = packet.blocks[static_cast<std::size_t>(block)].azimuth_cdeg;
     const int a1 = packet.blocks[static_cast<std::size_t>(next)].azimuth_cdeg;
     last_gap = forward_ticks(a0, a1);
   }
-  if (last_gap > config_.max_block_azimuth_gap_cdeg) {
-    ++stats_.azimuth_gap_anomalies;
-    return 0;
-  }
-  return last_gap;
+  return last_gap > config_.max_block_azimuth_gap_cdeg ? 0 : last_gap;
 }
 
 // Dual-return selection for a return with a non-zero distance.
@@ -211,9 +207,10 @@ bool PacketDecoder::keep_return(const RawDataPacket& packet, int block, int chan
   return false;
 }
 
+template <class Sink>
 void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
                                  const ChannelTable& table, double cos0, double sin0,
-                                 DecodedPacket& out) const {
+                                 Sink& sink) const {
   const RawBlock& raw = packet.blocks[static_cast<std::size_t>(block)];
   const AdvanceRotation& rot = (*advance_rotation_)[static_cast<std::size_t>(gap_cdeg)];
   // Every element is written by block_points: no value-initialization (it showed up as rep stos).
@@ -223,41 +220,24 @@ void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap
                                rot.sin_d.data(), block_fraction_.data()};
   block_points(raw.distance_2mm.data(), geometry, cos0, sin0, raw.azimuth_cdeg * 0.01,
                gap_cdeg * 0.01, pts);
-  // Pass 2: keep the returns (distance > 0, dual-return selection), packed in order. Every
-  // slot is written and the count advances by the verdict: no branch on the data (real
-  // sweeps have many empty returns, in no predictable pattern).
+  // Pass 2: keep the returns (distance > 0, dual-return selection), in order.
   const bool dual = packet.return_mode == ReturnMode::Dual;
   const bool last_return = packet.return_mode == ReturnMode::Last || (dual && block % 2 == 0);
   const Firing* firing = &firings_[dual ? 1 : 0][static_cast<std::size_t>(block * kChannelsPerBlock)];
-  std::size_t n = out.count;
   for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
     const bool keep = raw.distance_2mm[c] != 0 &&
                       (!dual || keep_return(packet, block, static_cast<int>(c)));
-    DecodedReturn& r = out.returns[n];
-    r.x = pts.x[c];
-    r.y = pts.y[c];
-    r.z = pts.z[c];
-    r.azimuth_deg = pts.azimuth[c] >= 360.0 ? pts.azimuth[c] - 360.0 : pts.azimuth[c];
-    r.distance_m = pts.d[c];
-    r.time_offset_ns = firing[c].time_offset_ns;  // adjacent fields: one move
-    r.block = firing[c].block;
-    r.channel = firing[c].channel;
-    r.laser = firing[c].laser;
-    r.ring = firing[c].ring;
-    r.reflectivity = raw.reflectivity[c];
-    r.last_return = last_return;
-    n += keep ? 1 : 0;
+    const double azimuth = pts.azimuth[c] >= 360.0 ? pts.azimuth[c] - 360.0 : pts.azimuth[c];
+    sink(keep, pts.x[c], pts.y[c], pts.z[c], azimuth, pts.d[c], firing[c], raw.reflectivity[c],
+         last_return);
   }
-  out.count = n;
 }
 
-void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
-  out.timestamp_us = packet.timestamp_us;
-  out.return_mode = packet.return_mode;
-  out.product_id = packet.product_id;
-  out.model = resolve_model(packet.product_id);
-  out.count = 0;
-  const ChannelTable& table = channels_[static_cast<std::size_t>(out.model)];
+// Blocks in order with their azimuth sin/cos and advance; gaps beyond the limit count as
+// anomalies (decoded without interpolation).
+template <class Sink>
+void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink) {
+  const ChannelTable& table = channels_[static_cast<std::size_t>(model)];
   // In dual mode blocks 2k and 2k+1 share one azimuth; the advance spans a pair.
   const int step = packet.return_mode == ReturnMode::Dual ? 2 : 1;
   int last_gap = 0;
@@ -265,16 +245,80 @@ void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
   int previous_azimuth = -1;
   for (int b = 0; b < kBlocksPerPacket; ++b) {
     const int gap = block_gap_cdeg(packet, b, step, last_gap);
+    if (last_gap > config_.max_block_azimuth_gap_cdeg) ++stats_.azimuth_gap_anomalies;
     block_sincos(packet.blocks[static_cast<std::size_t>(b)].azimuth_cdeg, previous_azimuth, cos0,
                  sin0);
-    decode_block(packet, b, gap, table, cos0, sin0, out);
-    out.block_azimuth_deg[static_cast<std::size_t>(b)] =
-        packet.blocks[static_cast<std::size_t>(b)].azimuth_cdeg * 0.01;
-    out.block_advance_deg[static_cast<std::size_t>(b)] =
-        gap * 0.01 * block_fraction_[kChannelsPerBlock - 1];
+    decode_block(packet, b, gap, table, cos0, sin0, sink);
   }
   ++stats_.packets;
-  stats_.returns += out.count;
+}
+
+void PacketDecoder::block_bounds(const RawDataPacket& packet, BlockBounds& out) const {
+  const int step = packet.return_mode == ReturnMode::Dual ? 2 : 1;
+  int last_gap = 0;
+  for (int b = 0; b < kBlocksPerPacket; ++b) {
+    const auto i = static_cast<std::size_t>(b);
+    const int gap = block_gap_cdeg(packet, b, step, last_gap);
+    out.azimuth_deg[i] = packet.blocks[i].azimuth_cdeg * 0.01;
+    out.advance_deg[i] = gap * 0.01 * block_fraction_[kChannelsPerBlock - 1];
+  }
+}
+
+void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
+  out.timestamp_us = packet.timestamp_us;
+  out.return_mode = packet.return_mode;
+  out.product_id = packet.product_id;
+  out.model = resolve_model(packet.product_id);
+  // Every slot is written and the count advances by the verdict: no branch on the data
+  // (real sweeps have many empty returns, in no predictable pattern).
+  std::size_t n = 0;
+  auto sink = [&](bool keep, double x, double y, double z, double azimuth, double d,
+                  const Firing& f, std::uint8_t reflectivity, bool last_return) {
+    DecodedReturn& r = out.returns[n];
+    r.x = x;
+    r.y = y;
+    r.z = z;
+    r.azimuth_deg = azimuth;
+    r.distance_m = d;
+    r.time_offset_ns = f.time_offset_ns;  // adjacent fields: one move
+    r.block = f.block;
+    r.channel = f.channel;
+    r.laser = f.laser;
+    r.ring = f.ring;
+    r.reflectivity = reflectivity;
+    r.last_return = last_return;
+    n += keep ? 1 : 0;
+  };
+  decode_blocks(packet, out.model, sink);
+  out.count = n;
+  block_bounds(packet, out.bounds);
+  stats_.returns += n;
+}
+
+AppendedPoints PacketDecoder::decode_points(const RawDataPacket& packet,
+                                            std::int64_t time_base_ns,
+                                            std::vector<LidarPoint>& points) {
+  AppendedPoints appended;
+  // Written through a plain pointer: stores of the byte fields through the vector would make
+  // the compiler reload its end pointer after each. Sized for the whole packet, trimmed after.
+  const std::size_t size_before = points.size();
+  points.resize(size_before + kReturnsPerPacket);
+  LidarPoint* out = points.data() + size_before;
+  std::size_t n = 0;
+  auto sink = [&](bool keep, double x, double y, double z, double azimuth, double d,
+                  const Firing& f, std::uint8_t reflectivity, bool) {
+    fill_lidar_point(out[n], x, y, z, time_base_ns + f.time_offset_ns, azimuth, d, reflectivity,
+                     f.ring);
+    if (!keep) return;
+    ++n;
+    appended.last_time_offset_ns = f.time_offset_ns;
+    appended.last_azimuth_deg = azimuth;
+  };
+  decode_blocks(packet, resolve_model(packet.product_id), sink);
+  points.resize(size_before + n);
+  appended.count = n;
+  stats_.returns += appended.count;
+  return appended;
 }
 
 }  // namespace licd::vlp16

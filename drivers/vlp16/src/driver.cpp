@@ -43,8 +43,23 @@ void Vlp16Driver::on_data(const Datagram& datagram) {
   }
   ++stats_.data_packets;
   const std::int64_t t_ns = data_time_.resolve(raw_.timestamp_us, datagram.utc_ns);
-  decoder_.decode(raw_, decoded_);
-  assembler_.add(decoded_, t_ns, datagram.arrival_ns);
+  decoder_.block_bounds(raw_, bounds_);
+  switch (assembler_.begin(raw_.return_mode, bounds_, t_ns, datagram.arrival_ns)) {
+    case SweepAssembler::Placement::Uncut: {
+      // Most packets: straight from the wire into the sweep, no DecodedReturns in between.
+      const AppendedPoints appended = decoder_.decode_points(
+          raw_, assembler_.uncut_time_base_ns(t_ns), assembler_.uncut_points());
+      assembler_.end_uncut(appended, t_ns);
+      break;
+    }
+    case SweepAssembler::Placement::PerReturn:
+      decoder_.decode(raw_, decoded_);
+      assembler_.place(decoded_, t_ns, datagram.arrival_ns);
+      break;
+    case SweepAssembler::Placement::Dropped:
+      decoder_.decode(raw_, decoded_);  // still decoded: the decoder's counts cover every packet
+      break;
+  }
 }
 
 void Vlp16Driver::on_position(const Datagram& datagram) {

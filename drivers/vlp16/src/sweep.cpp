@@ -89,15 +89,8 @@ void SweepAssembler::push(Building& b, const DecodedReturn& r, std::int64_t t_ns
     return;
   }
   // Filled in place: building it on the stack and copying it in stalls store forwarding.
-  LidarPoint& p = b.sweep.points.emplace_back();
-  p.x = static_cast<float>(r.x);
-  p.y = static_cast<float>(r.y);
-  p.z = static_cast<float>(r.z);
-  p.time_offset_s = static_cast<float>(static_cast<double>(t_ns - b.sweep.stamp.sensor_ns) * 1e-9);
-  p.azimuth_rad = static_cast<float>(r.azimuth_deg * (std::numbers::pi / 180.0));
-  p.range_m = static_cast<float>(r.distance_m);
-  p.intensity = r.reflectivity;
-  p.ring = r.ring;
+  fill_lidar_point(b.sweep.points.emplace_back(), r.x, r.y, r.z, t_ns - b.sweep.stamp.sensor_ns,
+                   r.azimuth_deg, r.distance_m, r.reflectivity, r.ring);
   b.got_points_from_packet = true;
 }
 
@@ -130,13 +123,13 @@ bool SweepAssembler::crosses_cut(const DecodedReturn& r, std::int64_t t_ns) {
 // Each block's returns lie in [rel0, rel0 + advance] (relative to the cut); if all of them and
 // the previous return fit in less than 180 degrees without wrapping past 360, no step between
 // consecutive returns drops by more than 180 degrees, which a crossing needs (crosses_cut).
-bool SweepAssembler::may_cross_cut(const DecodedPacket& packet) const {
+bool SweepAssembler::may_cross_cut(const BlockBounds& bounds) const {
   if (prev_rel_deg_ < 0.0) return true;
   double lo = prev_rel_deg_, hi = prev_rel_deg_;
   for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
-    double rel0 = packet.block_azimuth_deg[b] - cut_deg_;
+    double rel0 = bounds.azimuth_deg[b] - cut_deg_;
     if (rel0 < 0.0) rel0 += 360.0;
-    const double rel1 = rel0 + packet.block_advance_deg[b];
+    const double rel1 = rel0 + bounds.advance_deg[b];
     if (rel1 >= 359.9) return true;  // margin for rounding: the exact path decides
     lo = std::min(lo, rel0);
     hi = std::max(hi, rel1);
@@ -148,37 +141,38 @@ bool SweepAssembler::may_cross_cut(const DecodedPacket& packet) const {
 // times increase and follow every earlier firing), exactly as the per-return path would place
 // them; the cut detector's state ends at the last return.
 void SweepAssembler::append_uncut(const DecodedPacket& packet, std::int64_t packet_sensor_ns) {
-  if (packet.count == 0) return;
+  if (packet.count == 0) {
+    end_uncut({}, packet_sensor_ns);
+    return;
+  }
   std::vector<LidarPoint>& points = current_.sweep.points;
-  const std::int64_t base_ns = packet_sensor_ns - current_.sweep.stamp.sensor_ns;
-  constexpr double kRadPerDeg = std::numbers::pi / 180.0;
+  const std::int64_t base_ns = uncut_time_base_ns(packet_sensor_ns);
   for (const DecodedReturn& r : packet.view()) {
-    LidarPoint& p = points.emplace_back();  // in place: see push()
-    p.x = static_cast<float>(r.x);
-    p.y = static_cast<float>(r.y);
-    p.z = static_cast<float>(r.z);
-    p.time_offset_s = static_cast<float>(static_cast<double>(base_ns + r.time_offset_ns) * 1e-9);
-    p.azimuth_rad = static_cast<float>(r.azimuth_deg * kRadPerDeg);
-    p.range_m = static_cast<float>(r.distance_m);
-    p.intensity = r.reflectivity;
-    p.ring = r.ring;
+    fill_lidar_point(points.emplace_back(), r.x, r.y, r.z, base_ns + r.time_offset_ns,
+                     r.azimuth_deg, r.distance_m, r.reflectivity, r.ring);
   }
   const DecodedReturn& last = packet.returns[packet.count - 1];
-  newest_return_ns_ = packet_sensor_ns + last.time_offset_ns;
-  double rel = last.azimuth_deg - cut_deg_;
-  if (rel < 0.0) rel += 360.0;
-  prev_rel_deg_ = rel;
-  current_.got_points_from_packet = true;
+  end_uncut(AppendedPoints{packet.count, last.time_offset_ns, last.azimuth_deg}, packet_sensor_ns);
 }
 
 void SweepAssembler::add(const DecodedPacket& packet, std::int64_t packet_sensor_ns,
                          std::int64_t arrival_ns) {
-  const PacketContinuity::Verdict verdict = continuity_.check(packet.return_mode, packet_sensor_ns);
+  switch (begin(packet.return_mode, packet.bounds, packet_sensor_ns, arrival_ns)) {
+    case Placement::Dropped: return;
+    case Placement::Uncut: append_uncut(packet, packet_sensor_ns); return;
+    case Placement::PerReturn: place(packet, packet_sensor_ns, arrival_ns); return;
+  }
+}
+
+SweepAssembler::Placement SweepAssembler::begin(ReturnMode mode, const BlockBounds& bounds,
+                                                std::int64_t packet_sensor_ns,
+                                                std::int64_t arrival_ns) {
+  const PacketContinuity::Verdict verdict = continuity_.check(mode, packet_sensor_ns);
   stats_.out_of_order = continuity_.out_of_order();
   stats_.duplicates = continuity_.duplicates();
   stats_.overlapping = continuity_.overlapping();
   stats_.clock_steps = continuity_.clock_steps();
-  if (!verdict.accept) return;
+  if (!verdict.accept) return Placement::Dropped;
   if (verdict.clock_step) restart();
   const std::uint64_t lost = verdict.lost;
   const bool long_gap = static_cast<double>(verdict.gap_ns) > config_.max_gap_s * 1e9;
@@ -207,12 +201,25 @@ void SweepAssembler::add(const DecodedPacket& packet, std::int64_t packet_sensor
     current_.sweep.packets_lost += static_cast<std::uint32_t>(lost);
   }
   current_.got_points_from_packet = false;
-  if (packet.return_mode != ReturnMode::Dual && !may_cross_cut(packet)) {
-    append_uncut(packet, packet_sensor_ns);  // ~99% of packets: no per-return cut logic
-    ++current_.sweep.packets;
-    return;
-  }
+  lost_before_packet_ = lost;
+  // ~99% of packets: no per-return cut logic.
+  return mode != ReturnMode::Dual && !may_cross_cut(bounds) ? Placement::Uncut
+                                                            : Placement::PerReturn;
+}
 
+void SweepAssembler::end_uncut(const AppendedPoints& appended, std::int64_t packet_sensor_ns) {
+  ++current_.sweep.packets;
+  if (appended.count == 0) return;
+  newest_return_ns_ = packet_sensor_ns + appended.last_time_offset_ns;
+  double rel = appended.last_azimuth_deg - cut_deg_;
+  if (rel < 0.0) rel += 360.0;
+  prev_rel_deg_ = rel;
+  current_.got_points_from_packet = true;
+}
+
+void SweepAssembler::place(const DecodedPacket& packet, std::int64_t packet_sensor_ns,
+                           std::int64_t arrival_ns) {
+  const std::uint64_t lost = lost_before_packet_;
   bool first_checked = true;
   for (const DecodedReturn& r : packet.view()) {
     const std::int64_t t_ns = packet_sensor_ns + r.time_offset_ns;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "licd/core/measurements.hpp"
 #include "licd/drivers/vlp16/wire.hpp"
 
 namespace licd::vlp16 {
@@ -51,6 +52,34 @@ struct DecodedReturn {
   double time_offset_us() const { return time_offset_ns * 1e-3; }
 };
 
+// Every return of block b has an azimuth in [azimuth_deg[b], + advance_deg[b]] (before
+// wrapping at 360): lets sweep assembly rule out a cut without looking at returns.
+struct BlockBounds {
+  std::array<double, kBlocksPerPacket> azimuth_deg{}, advance_deg{};
+};
+
+// The one conversion of a return to a sweep point (sweep assembly and decode_points).
+inline void fill_lidar_point(LidarPoint& p, double x, double y, double z,
+                             std::int64_t time_from_stamp_ns, double azimuth_deg,
+                             double distance_m, std::uint8_t reflectivity, std::uint8_t ring) {
+  constexpr double kRadPerDeg = 3.14159265358979323846 / 180.0;
+  p.x = static_cast<float>(x);
+  p.y = static_cast<float>(y);
+  p.z = static_cast<float>(z);
+  p.time_offset_s = static_cast<float>(static_cast<double>(time_from_stamp_ns) * 1e-9);
+  p.azimuth_rad = static_cast<float>(azimuth_deg * kRadPerDeg);
+  p.range_m = static_cast<float>(distance_m);
+  p.intensity = reflectivity;
+  p.ring = ring;
+}
+
+// What decode_points appended: the count and the last (latest) return.
+struct AppendedPoints {
+  std::size_t count = 0;
+  std::int32_t last_time_offset_ns = 0;
+  double last_azimuth_deg = 0;
+};
+
 struct DecodedPacket {
   std::uint32_t timestamp_us = 0;
   ReturnMode return_mode = ReturnMode::Strongest;
@@ -58,9 +87,7 @@ struct DecodedPacket {
   Model model = Model::Vlp16;
   std::size_t count = 0;
   std::array<DecodedReturn, kReturnsPerPacket> returns{};
-  // Every return of block b has an azimuth in [block_azimuth_deg[b], + block_advance_deg[b]]
-  // (before wrapping at 360): lets sweep assembly rule out a cut without looking at returns.
-  std::array<double, kBlocksPerPacket> block_azimuth_deg{}, block_advance_deg{};
+  BlockBounds bounds;
 
   std::span<const DecodedReturn> view() const { return {returns.data(), count}; }
 };
@@ -77,6 +104,12 @@ class PacketDecoder {
   explicit PacketDecoder(DecoderConfig config = {});
 
   void decode(const RawDataPacket& packet, DecodedPacket& out);
+  // The block bounds decode() reports, without decoding (anomalies are counted by decoding).
+  void block_bounds(const RawDataPacket& packet, BlockBounds& out) const;
+  // Single- and last-return packets only: appends the returns straight to a sweep, with
+  // time_offset_s = (time_base_ns + firing offset) * 1e-9; same points as decode() gives.
+  AppendedPoints decode_points(const RawDataPacket& packet, std::int64_t time_base_ns,
+                               std::vector<LidarPoint>& points);
   const DecoderStats& stats() const { return stats_; }
 
  private:
@@ -91,11 +124,13 @@ class PacketDecoder {
   };
 
   Model resolve_model(std::uint8_t product_id);
-  int block_gap_cdeg(const RawDataPacket& packet, int block, int step, int& last_gap);
+  int block_gap_cdeg(const RawDataPacket& packet, int block, int step, int& last_gap) const;
+  template <class Sink>
+  void decode_blocks(const RawDataPacket& packet, Model model, Sink& sink);
   bool keep_return(const RawDataPacket& packet, int block, int channel) const;
+  template <class Sink>
   void decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
-                    const ChannelTable& table, double cos0, double sin0,
-                    DecodedPacket& out) const;
+                    const ChannelTable& table, double cos0, double sin0, Sink& sink) const;
   void warn_once(const std::string& message);
 
   DecoderConfig config_;

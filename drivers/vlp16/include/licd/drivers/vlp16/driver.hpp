@@ -74,6 +74,7 @@ class Vlp16Driver {
   HourTimeResolver data_time_, position_time_;
   RawDataPacket raw_{};
   DecodedPacket decoded_{};
+  BlockBounds bounds_{};
   PositionMeasurement position_{};
   DriverStats stats_;
 };

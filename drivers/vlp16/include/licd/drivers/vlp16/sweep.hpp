@@ -91,6 +91,20 @@ class SweepAssembler {
 
   // packet_sensor_ns: absolute sensor time of the packet timestamp (HourTimeResolver).
   void add(const DecodedPacket& packet, std::int64_t packet_sensor_ns, std::int64_t arrival_ns);
+
+  // The same in two steps, so that a packet without the cut goes straight from the wire into
+  // the sweep (PacketDecoder::decode_points) without DecodedReturns:
+  //   switch (begin(...)) { Dropped: nothing; Uncut: decode_points into uncut_points() from
+  //   uncut_time_base_ns(), then end_uncut(); PerReturn: decode, then place(). }
+  enum class Placement { Dropped, Uncut, PerReturn };
+  Placement begin(ReturnMode mode, const BlockBounds& bounds, std::int64_t packet_sensor_ns,
+                  std::int64_t arrival_ns);
+  std::vector<LidarPoint>& uncut_points() { return current_.sweep.points; }
+  std::int64_t uncut_time_base_ns(std::int64_t packet_sensor_ns) const {
+    return packet_sensor_ns - current_.sweep.stamp.sensor_ns;
+  }
+  void end_uncut(const AppendedPoints& appended, std::int64_t packet_sensor_ns);
+  void place(const DecodedPacket& packet, std::int64_t packet_sensor_ns, std::int64_t arrival_ns);
   // Delivers the sweep in progress (end of stream), flagged as it stands.
   void flush();
   // Optional: hand a consumed sweep's point buffer back, so that steady state allocates
@@ -111,7 +125,7 @@ class SweepAssembler {
   void push(Building& b, const DecodedReturn& r, std::int64_t t_ns);
   void deliver(Building& b);
   bool crosses_cut(const DecodedReturn& r, std::int64_t t_ns);
-  bool may_cross_cut(const DecodedPacket& packet) const;
+  bool may_cross_cut(const BlockBounds& bounds) const;
   void append_uncut(const DecodedPacket& packet, std::int64_t packet_sensor_ns);
   void begin_at_cut(std::int64_t t_ns, std::int64_t arrival_ns, std::uint64_t lost_just_before);
   void restart();
@@ -130,6 +144,7 @@ class SweepAssembler {
   std::int64_t newest_return_ns_ = 0;
   double prev_rel_deg_ = -1.0;  // < 0: no previous return
   std::size_t last_sweep_size_ = 0;
+  std::uint64_t lost_before_packet_ = 0;  // between begin() and place()
 };
 
 }  // namespace licd::vlp16
