@@ -1,6 +1,8 @@
 // VLP-16 packet -> points throughput. Goal: >= 1000 x the sensor's 754 packets/s on one core
-// (754,000 packets/s, i.e. <= 1.33 us per packet of 384 returns), with no heap allocation
-// per packet in steady state.
+// (754,000 packets/s, i.e. <= 1.326 us per packet of 384 returns), with no heap allocation
+// per packet in steady state. Measured (2.6 GHz Xeon, 2 shared vCPUs, medians of 9, CPU time):
+// parse+decode 1.33 us (996x, was 1.67), dual 1.92 us, whole driver to sweep points 1.87 us
+// (708x, was 3.1); 0 allocations per packet on both paths.
 #include <benchmark/benchmark.h>
 
 #include <atomic>
@@ -83,10 +85,22 @@ BENCHMARK(BM_ParseAndDecode)
     ->Arg(static_cast<int>(ReturnMode::Dual));
 
 // The whole driver: datagram -> parse -> time -> decode -> sweep assembly (LidarPoints). The
-// consumer hands each sweep's buffer back (Vlp16Driver::recycle), as the daemon does; the
-// first 2 s warm the buffers up, then steady state is measured.
+// consumer hands each sweep's buffer back (Vlp16Driver::recycle), as the daemon does; a
+// warm-up sizes the buffers, then steady state is measured.
+// Moves every packet of the stream on by its duration, in place, so time keeps going forward.
+void advance_stream(std::vector<std::array<std::uint8_t, kDataPacketSize>>& stream) {
+  const auto duration_us = static_cast<std::uint32_t>(
+      std::llround(static_cast<double>(stream.size()) * packet_period_us(ReturnMode::Strongest)));
+  for (auto& bytes : stream) {
+    std::uint32_t t = 0;
+    for (int b = 0; b < 4; ++b) t |= static_cast<std::uint32_t>(bytes[1200 + static_cast<std::size_t>(b)]) << (8 * b);
+    t = (t + duration_us) % kMicrosecondsPerHour;
+    for (int b = 0; b < 4; ++b) bytes[1200 + static_cast<std::size_t>(b)] = static_cast<std::uint8_t>(t >> (8 * b));
+  }
+}
+
 void BM_DriverToSweeps(benchmark::State& state) {
-  const auto stream = make_stream(754 * 4, ReturnMode::Strongest);
+  auto stream = make_stream(754 * 4, ReturnMode::Strongest);
   std::size_t points = 0;
   Vlp16Driver* self = nullptr;
   Vlp16Driver driver({}, [&](licd::LidarSweep&& s) {
@@ -94,21 +108,32 @@ void BM_DriverToSweeps(benchmark::State& state) {
     self->recycle(std::move(s.points));
   });
   self = &driver;
-  std::size_t i = 0;
-  std::uint32_t hour_offset = 0;
-  for (; i < 754 * 2; ++i) driver.on_datagram(Datagram{stream[i], 0, 0, kDataPort});
+  // Warm-up: two passes, so that the wrap (its sweep is a little longer) has sized the buffers.
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const auto& bytes : stream) driver.on_datagram(Datagram{bytes, 0, 0, kDataPort});
+    advance_stream(stream);
+  }
   const std::uint64_t allocations_before = g_allocations.load();
+  std::uint64_t paused_allocations = 0;
+  std::size_t i = 0;
   for (auto _ : state) {
-    auto bytes = stream[i % stream.size()];
-    if (i % stream.size() == 0 && i > 0) hour_offset += 4000000;  // keep time moving forward
-    const std::uint32_t t = (bytes[1200] | (bytes[1201] << 8) | (bytes[1202] << 16) |
-                             (static_cast<std::uint32_t>(bytes[1203]) << 24)) + hour_offset;
-    for (int b = 0; b < 4; ++b) bytes[1200 + static_cast<std::size_t>(b)] = static_cast<std::uint8_t>((t % kMicrosecondsPerHour) >> (8 * b));
-    driver.on_datagram(Datagram{bytes, 0, 0, kDataPort});
-    ++i;
+    // The datagram points into the stream, as a UDP source's into its receive buffer.
+    driver.on_datagram(Datagram{stream[i], 0, 0, kDataPort});
+    if (++i == stream.size()) {
+      const std::uint64_t before_pause = g_allocations.load();
+      state.PauseTiming();
+      advance_stream(stream);
+      i = 0;
+      state.ResumeTiming();
+      paused_allocations += g_allocations.load() - before_pause;  // the timer's, not ours
+    }
+  }
+  const DriverStats st = driver.stats();
+  if (st.sweep.out_of_order + st.sweep.overlapping + st.sweep.duplicates > 0) {
+    state.SkipWithError("stream time did not move forward");
   }
   benchmark::DoNotOptimize(points);
-  report_allocations(state, allocations_before);
+  report_allocations(state, allocations_before + paused_allocations);
   state.counters["packets_per_s"] =
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["x_sensor_rate"] = benchmark::Counter(
