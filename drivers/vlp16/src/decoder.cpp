@@ -236,7 +236,8 @@ void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap
 // Blocks in order with their azimuth sin/cos and advance; gaps beyond the limit count as
 // anomalies (decoded without interpolation).
 template <class Sink>
-void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink) {
+void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink,
+                                  BlockBounds* bounds) {
   const ChannelTable& table = channels_[static_cast<std::size_t>(model)];
   // In dual mode blocks 2k and 2k+1 share one azimuth; the advance spans a pair.
   const int step = packet.return_mode == ReturnMode::Dual ? 2 : 1;
@@ -249,18 +250,23 @@ void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink
     block_sincos(packet.blocks[static_cast<std::size_t>(b)].azimuth_cdeg, previous_azimuth, cos0,
                  sin0);
     decode_block(packet, b, gap, table, cos0, sin0, sink);
+    if (bounds) set_bounds(packet, b, gap, *bounds);
   }
   ++stats_.packets;
+}
+
+void PacketDecoder::set_bounds(const RawDataPacket& packet, int block, int gap_cdeg,
+                               BlockBounds& out) const {
+  const auto i = static_cast<std::size_t>(block);
+  out.azimuth_deg[i] = packet.blocks[i].azimuth_cdeg * 0.01;
+  out.advance_deg[i] = gap_cdeg * 0.01 * block_fraction_[kChannelsPerBlock - 1];
 }
 
 void PacketDecoder::block_bounds(const RawDataPacket& packet, BlockBounds& out) const {
   const int step = packet.return_mode == ReturnMode::Dual ? 2 : 1;
   int last_gap = 0;
   for (int b = 0; b < kBlocksPerPacket; ++b) {
-    const auto i = static_cast<std::size_t>(b);
-    const int gap = block_gap_cdeg(packet, b, step, last_gap);
-    out.azimuth_deg[i] = packet.blocks[i].azimuth_cdeg * 0.01;
-    out.advance_deg[i] = gap * 0.01 * block_fraction_[kChannelsPerBlock - 1];
+    set_bounds(packet, b, block_gap_cdeg(packet, b, step, last_gap), out);
   }
 }
 
@@ -289,9 +295,8 @@ void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
     r.last_return = last_return;
     n += keep ? 1 : 0;
   };
-  decode_blocks(packet, out.model, sink);
+  decode_blocks(packet, out.model, sink, &out.bounds);
   out.count = n;
-  block_bounds(packet, out.bounds);
   stats_.returns += n;
 }
 
@@ -314,7 +319,7 @@ AppendedPoints PacketDecoder::decode_points(const RawDataPacket& packet,
     appended.last_time_offset_ns = f.time_offset_ns;
     appended.last_azimuth_deg = azimuth;
   };
-  decode_blocks(packet, resolve_model(packet.product_id), sink);
+  decode_blocks(packet, resolve_model(packet.product_id), sink, nullptr);
   points.resize(size_before + n);
   appended.count = n;
   stats_.returns += appended.count;

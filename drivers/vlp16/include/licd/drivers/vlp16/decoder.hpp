@@ -126,7 +126,8 @@ class PacketDecoder {
   Model resolve_model(std::uint8_t product_id);
   int block_gap_cdeg(const RawDataPacket& packet, int block, int step, int& last_gap) const;
   template <class Sink>
-  void decode_blocks(const RawDataPacket& packet, Model model, Sink& sink);
+  void decode_blocks(const RawDataPacket& packet, Model model, Sink& sink, BlockBounds* bounds);
+  void set_bounds(const RawDataPacket& packet, int block, int gap_cdeg, BlockBounds& out) const;
   bool keep_return(const RawDataPacket& packet, int block, int channel) const;
   template <class Sink>
   void decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
