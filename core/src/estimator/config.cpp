@@ -1,12 +1,14 @@
 #include "licd/core/estimator/config.hpp"
 
 #include "config_schema.hpp"
+#include "../lidar/lidar_options_schema.hpp"
 
 #include <cmath>
 #include <cstdio>
 #include <functional>
 #include <limits>
 #include <stdexcept>
+#include <utility>
 #include <variant>
 
 #include <Eigen/LU>
@@ -68,6 +70,7 @@ std::vector<Field> schema(EstimatorConfig& c) {
   f.push_back({"lidar.point_noise_m", &c.lidar.point_noise_m, 1e-5, 10, "m", "1-sigma of a LiDAR point"});
   f.push_back({"lidar.max_clones", &c.lidar.max_clones, 2, 100, "-", "sliding window length"});
   f.push_back({"lidar.max_slam_planes", &c.lidar.max_slam_planes, 0, 1000, "-", "SLAM planes in the state"});
+  for (Field& lf : lidar::lidar_option_fields(c.lidar.frontend, "lidar.", false)) f.push_back(std::move(lf));
   return f;
 }
 
@@ -75,6 +78,7 @@ void check_consistency(const EstimatorConfig& c) {
   if (c.init.still_accel_std >= c.init.motion_accel_std) {
     throw ParseError("key 'init.motion_accel_std': must exceed init.still_accel_std");
   }
+  lidar::check_lidar_options(c.lidar.frontend, "lidar.");
 }
 
 }  // namespace

@@ -24,7 +24,7 @@ double sweep_duration(const LidarSweep& sweep) {
 }  // namespace
 
 lidar::LidarOptions lidar_options_from(const EstimatorConfig& config) {
-  lidar::LidarOptions opt;
+  lidar::LidarOptions opt = config.lidar.frontend;
   opt.update.point_noise_m = config.lidar.point_noise_m;
   opt.update.max_clones = config.lidar.max_clones;
   opt.update.max_slam_planes = config.lidar.max_slam_planes;

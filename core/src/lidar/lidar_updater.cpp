@@ -4,6 +4,7 @@
 #include <ctime>
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "licd/core/estimator/ekf_update.hpp"
 #include "licd/core/estimator/landmark_ops.hpp"
@@ -48,6 +49,36 @@ bool differs_from_slam_planes(const State& state, const Eigen::Vector3d& n_inG, 
     if (std::abs(m.dot(n_inG)) > cos_max) return false;  // parallel either way round
   }
   return true;
+}
+
+// Distance of the plane from the origin of clone `t` (the anchor candidate).
+double plane_distance_in(const State& state, const estimator::PlaneLandmark& plane, double t) {
+  const auto a = state.lidar_clones.find(plane.anchor_time);
+  const auto b = state.lidar_clones.find(t);
+  if (a == state.lidar_clones.end() || b == state.lidar_clones.end()) return 0.0;
+  return estimator::plane_anchor_change_jacobians(plane.pi_inA, a->second.pose, b->second.pose,
+                                                  state.lidar_calib).pi_inB.norm();
+}
+
+// Before the oldest clone goes: planes anchored there move to the newest clone far enough from
+// them (Algorithm 2 moves them to the newest); with none, they are marginalized. Returns the
+// number of planes marginalized.
+int reanchor_planes_of_oldest(State& state, double min_distance_m) {
+  const double t_oldest = state.lidar_clones.begin()->first;
+  std::vector<std::uint64_t> drop;
+  for (auto& [id, plane] : state.slam_planes) {
+    if (plane.anchor_time != t_oldest) continue;
+    bool moved = false;
+    for (auto c = state.lidar_clones.rbegin(); c != state.lidar_clones.rend() && c->first != t_oldest; ++c) {
+      if (plane_distance_in(state, plane, c->first) >= min_distance_m) {
+        moved = estimator::change_plane_anchor(state, id, c->first);
+        break;
+      }
+    }
+    if (!moved) drop.push_back(id);
+  }
+  for (std::uint64_t id : drop) estimator::remove_plane(state, id);
+  return static_cast<int>(drop.size());
 }
 
 }  // namespace
@@ -136,6 +167,7 @@ void LidarUpdater::use_finished_tracks(State& state, LidarUpdateStats& stats) {
     if (static_cast<int>(state.slam_planes.size()) >= o.max_slam_planes) break;
     const auto fit = fit_track_plane(state, tr);
     if (!fit || fit->rms > o.max_plane_rms_m) continue;
+    if (fit->pi.norm() < o.min_anchor_distance_m) continue;  // stays an MSCKF plane
     const Eigen::Vector3d n_inG = plane_normal_in_global(state, fit->pi, tr.first_time());
     if (!differs_from_slam_planes(state, n_inG, o.slam_min_angle_deg)) continue;
     if (insert_slam_plane(state, id, tr, fit->pi, lo, o.chi2_multiplier)) {
@@ -191,7 +223,7 @@ void LidarUpdater::manage_state(State& state, LidarUpdateStats& stats) {
   if (!options_.update.marginalize_oldest_clone) return;
   while (static_cast<int>(state.lidar_clones.size()) > options_.update.max_clones) {
     const double t_oldest = state.lidar_clones.begin()->first;
-    // Moves the SLAM planes anchored there to the newest clone first (Algorithm 2).
+    stats.slam_planes_marginalized += reanchor_planes_of_oldest(state, options_.update.min_anchor_distance_m);
     if (!estimator::marginalize_oldest_lidar_clone(state)) break;
     tracker_.drop_frame(t_oldest);
     stats.clone_marginalized = true;

@@ -1,10 +1,12 @@
 #include "licd/sim/outputs.hpp"
 
+#include <algorithm>
 #include <cstdio>
 #include <stdexcept>
 
 #include <yaml-cpp/yaml.h>
 
+#include "licd/core/lidar/lidar_updater.hpp"
 #include "licd/drivers/recording/recording.hpp"
 #include "licd/drivers/vlp16/wire.hpp"
 #include "licd/tools/trajectory_io.hpp"
@@ -121,6 +123,46 @@ void write_text(const std::filesystem::path& file, const std::string& text) {
   if (!out) throw std::runtime_error("cannot write " + file.string());
 }
 
+// The estimator's `lidar.deskew/extraction/tracking/update` keys: the front end's defaults (the
+// values docs/lidar.md was tuned with on this simulator), the range limits of the synthesizer.
+void emit_lidar_frontend(YAML::Emitter& out, const LidarOptions& sim) {
+  const lidar::LidarOptions o;
+  out << YAML::Key << "deskew" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "min_range_m" << YAML::Value << std::max(o.deskew.min_range_m, sim.min_range_m);
+  out << YAML::Key << "max_range_m" << YAML::Value << sim.max_range_m;
+  out << YAML::Key << "grid_step_s" << YAML::Value << o.deskew.grid_step_s;
+  out << YAML::EndMap;
+  const lidar::ExtractionOptions& e = o.extraction;
+  out << YAML::Key << "extraction" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "neighbours" << YAML::Value << e.neighbours;
+  out << YAML::Key << "regions_per_ring" << YAML::Value << e.regions_per_ring;
+  out << YAML::Key << "max_points_per_region" << YAML::Value << e.max_points_per_region;
+  out << YAML::Key << "curvature_threshold" << YAML::Value << e.curvature_threshold;
+  out << YAML::Key << "occlusion_ratio" << YAML::Value << e.occlusion_ratio;
+  out << YAML::Key << "parallel_beam_ratio" << YAML::Value << e.parallel_beam_ratio;
+  out << YAML::Key << "suppression" << YAML::Value << e.suppression;
+  out << YAML::EndMap;
+  const lidar::TrackingOptions& t = o.tracking;
+  out << YAML::Key << "tracking" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "max_match_distance_m" << YAML::Value << t.max_match_distance_m;
+  out << YAML::Key << "min_patch_side_m" << YAML::Value << t.min_patch_side_m;
+  out << YAML::Key << "max_plane_distance_m" << YAML::Value << t.max_plane_distance_m;
+  out << YAML::Key << "max_queries_per_track" << YAML::Value << t.max_queries_per_track;
+  out << YAML::Key << "max_tracks" << YAML::Value << t.max_tracks;
+  out << YAML::Key << "max_new_tracks_per_frame" << YAML::Value << t.max_new_tracks_per_frame;
+  out << YAML::Key << "normal_chi2_multiplier" << YAML::Value << t.normal_chi2_multiplier;
+  out << YAML::EndMap;
+  const lidar::PlaneUpdateOptions& u = o.update;
+  out << YAML::Key << "update" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "chi2_multiplier" << YAML::Value << u.chi2_multiplier;
+  out << YAML::Key << "min_track_frames" << YAML::Value << u.min_track_frames;
+  out << YAML::Key << "max_msckf_planes" << YAML::Value << u.max_msckf_planes;
+  out << YAML::Key << "slam_min_angle_deg" << YAML::Value << u.slam_min_angle_deg << YAML::Comment("paper Sec. II-C");
+  out << YAML::Key << "max_plane_rms_m" << YAML::Value << u.max_plane_rms_m;
+  out << YAML::Key << "time_offset_model" << YAML::Value << "clone_jacobian";
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 // The one place that knows the estimator's configuration keys (the schema of
@@ -173,6 +215,7 @@ std::string estimator_config_yaml(const Scenario& s) {
   out << YAML::Key << "point_noise_m" << YAML::Value << c.lidar_options.range_noise_m;
   out << YAML::Key << "max_clones" << YAML::Value << 8 << YAML::Comment("Table I");
   out << YAML::Key << "max_slam_planes" << YAML::Value << 8 << YAML::Comment("Table I");
+  emit_lidar_frontend(out, c.lidar_options);
   out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";

@@ -12,6 +12,7 @@
 #include "licd/core/estimator/imu_model.hpp"
 #include "licd/core/estimator/static_initializer.hpp"
 #include "licd/core/estimator/zero_velocity.hpp"
+#include "licd/core/lidar/lidar_updater.hpp"
 
 namespace licd::estimator {
 
@@ -45,6 +46,9 @@ struct LidarConfig {
   double point_noise_m = 0.03;          // 1-sigma of a LiDAR point
   int max_clones = 8;
   int max_slam_planes = 8;
+  // Front end (keys lidar.deskew.*, lidar.extraction.*, lidar.tracking.*, lidar.update.*; the
+  // point noise, window, SLAM planes and FEJ come from the fields above, see lidar_options_from).
+  lidar::LidarOptions frontend;
 };
 
 struct EstimatorConfig {

@@ -24,6 +24,10 @@ struct PlaneUpdateOptions {
   int max_slam_planes = 8;
   double slam_min_angle_deg = 10.0; // new SLAM planes differ this much from every SLAM plane
   double max_plane_rms_m = 0.1;     // fitted planes with a larger point RMS are rejected
+  // SLAM planes are anchored only in clones at least this far from the plane: the closest point
+  // n d is singular at d = 0 and badly nonlinear near it (a plane whose extension the sensor
+  // crosses); at insertion and at every anchor change, else the plane is marginalized.
+  double min_anchor_distance_m = 0.3;
   int max_clones = 8;               // LiDAR window; the oldest clone is marginalized beyond it
   bool marginalize_oldest_clone = true;
   bool use_fej = true;
