@@ -1,6 +1,7 @@
 // Plane geometry: the normal-based association test (Eq. (11)-(13)), plane initialization
 // (Sec. III-D) and the point-to-plane measurement Jacobians against numerical differentiation.
 #include <cmath>
+#include <numbers>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -8,6 +9,7 @@
 #include "licd/core/estimator/covariance_ops.hpp"
 #include "licd/core/estimator/landmark_ops.hpp"
 #include "licd/core/lidar/plane_geometry.hpp"
+#include "licd/core/lidar/plane_update.hpp"
 #include "licd/core/so3.hpp"
 
 namespace licd::lidar {
@@ -244,6 +246,35 @@ TEST(PlaneMeasurement, AnchorFrameObservationDependsOnThePlaneOnly) {
     EXPECT_NEAR(point_to_plane_jacobian(s.pi_inA, p)(i),
                 (point_to_plane_distance(pp, p) - point_to_plane_distance(pm, p)) / (2 * eps), 1e-7);
   }
+}
+
+// Range noise is along the ray: a point's noise across the plane is sigma |cos(incidence)|,
+// floored; the sample check: measured ranges of a plane at 70 degrees incidence.
+TEST(PlaneMeasurement, RangeNoiseWeightFollowsTheIncidence) {
+  PlaneLinearizationOptions o;
+  o.point_noise_m = 0.03;
+  o.min_point_noise_m = 0.005;
+  const Eigen::Vector3d n(0, 0, 1);  // the plane z = -2 seen from the origin
+  const double head_on = point_weight(n, Eigen::Vector3d(0, 0, -2), o);
+  EXPECT_NEAR(1.0 / head_on, std::hypot(0.03, 0.005), 1e-12);
+  const double grazing = point_weight(n, Eigen::Vector3d(50, 0, -1e-6), o);
+  EXPECT_NEAR(1.0 / grazing, 0.005, 1e-6);
+  const double incidence = 70.0 * std::numbers::pi / 180.0;
+  const Eigen::Vector3d u(std::sin(incidence), 0, -std::cos(incidence));
+  const Eigen::Vector3d p = u * (2.0 / std::cos(incidence));
+  std::mt19937 rng(5);
+  std::normal_distribution<double> range_noise(0.0, 0.03);
+  double sum2 = 0.0;
+  const int samples = 20000;
+  for (int i = 0; i < samples; ++i) {
+    const Eigen::Vector3d measured = p + u * range_noise(rng);
+    sum2 += std::pow(n.dot(measured) + 2.0, 2);
+  }
+  const double sampled = std::sqrt(sum2 / samples);
+  const double modelled = std::sqrt(std::pow(1.0 / point_weight(n, p, o), 2) - 0.005 * 0.005);
+  EXPECT_NEAR(sampled, modelled, 0.03 * modelled);
+  o.range_noise = false;
+  EXPECT_DOUBLE_EQ(point_weight(n, p, o), 1.0 / 0.03);
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ double elapsed_ms(double& since) {
 }
 
 PlaneLinearizationOptions linearization_options(const PlaneUpdateOptions& o) {
-  return {o.point_noise_m, o.use_fej, o.time_offset_model};
+  return {o.point_noise_m, o.use_fej, o.time_offset_model, o.range_noise, o.min_point_noise_m};
 }
 
 bool differs_from_slam_planes(const State& state, const Eigen::Vector3d& n_inG, double min_angle_deg) {

@@ -1,6 +1,7 @@
 #include "licd/core/lidar/plane_tracker.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <memory>
 
@@ -96,6 +97,38 @@ bool within(const std::vector<Eigen::Vector3d>& pts, double max_d) {
   return true;
 }
 
+// The SLAM plane of a track seen from clone b: point-to-plane distances of new points.
+struct SlamPlaneGate {
+  bool active = false;
+  RelativePose T_BtoA{Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero()};
+  Eigen::Vector3d n_inA = Eigen::Vector3d::UnitZ();
+  double d_A = 0.0;
+  double max_distance = 0.0;
+  bool accepts(const Triangle& tri) const {
+    if (!active) return true;
+    for (const Eigen::Vector3d& p : tri) {
+      if (std::abs(n_inA.dot(T_BtoA.apply(p)) - d_A) > max_distance) return false;
+    }
+    return true;
+  }
+};
+
+SlamPlaneGate slam_plane_gate(const estimator::State& state, const PlaneTrack& tr, const estimator::Clone& b,
+                              const TrackingOptions& o) {
+  SlamPlaneGate g;
+  if (!tr.slam) return g;
+  const auto plane = state.slam_planes.find(tr.id);
+  if (plane == state.slam_planes.end()) return g;
+  const auto a = state.lidar_clones.find(plane->second.anchor_time);
+  if (a == state.lidar_clones.end()) return g;
+  g.active = true;
+  g.T_BtoA = relative_lidar_pose(a->second.pose, b.pose, state.lidar_calib);
+  g.d_A = plane->second.pi_inA.norm();
+  g.n_inA = plane->second.pi_inA / g.d_A;
+  g.max_distance = o.slam_point_gate_sigma * o.point_sigma_m;
+  return g;
+}
+
 }  // namespace
 
 void PlaneTracker::clear() {
@@ -134,6 +167,7 @@ TrackingStats PlaneTracker::track(const estimator::State& state, double t_new,
     });
     for (PlaneTrack* tr : order) {
       const std::vector<Eigen::Vector3d>& prev = tr->points.at(last_frame_);
+      const SlamPlaneGate gate = slam_plane_gate(state, *tr, b->second, options_);
       std::vector<Eigen::Vector3d> matched;
       Triangle first{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
       const int queries = std::min<int>(options_.max_queries_per_track, static_cast<int>(prev.size()));
@@ -155,6 +189,10 @@ TrackingStats PlaneTracker::track(const estimator::State& state, double t_new,
         const Triangle tri{frame.point(j), frame.point(k), frame.point(l)};
         if (distance_to_plane(tri, p_i) > options_.max_plane_distance_m) {
           ++stats.rejected_plane_distance;
+          continue;
+        }
+        if (!gate.accepts(tri)) {
+          ++stats.rejected_slam_plane;
           continue;
         }
         // Sec. III-C: the normals of the track's last triangle and of the candidate agree.

@@ -27,6 +27,15 @@ Clone effective_clone(const Clone& c, double t_sensor, const State& state,
 
 }  // namespace
 
+double point_weight(const Eigen::Vector3d& n_inX, const Eigen::Vector3d& p_inX,
+                    const PlaneLinearizationOptions& o) {
+  if (!o.range_noise) return 1.0 / o.point_noise_m;
+  const double range = p_inX.norm();
+  const double cos_incidence = range > 1e-9 ? std::abs(n_inX.dot(p_inX)) / range : 1.0;
+  const double sigma = o.point_noise_m * cos_incidence;
+  return 1.0 / std::sqrt(sigma * sigma + o.min_point_noise_m * o.min_point_noise_m);
+}
+
 std::optional<PlaneLinearization> linearize_plane(const State& state, const PlaneTrack& track,
                                                   const Eigen::Vector3d& pi_inA, double anchor_time,
                                                   double from_time,
@@ -39,7 +48,6 @@ std::optional<PlaneLinearization> linearize_plane(const State& state, const Plan
     if (t >= from_time && state.lidar_clones.count(t) > 0) rows += static_cast<int>(pts.size());
   }
   if (rows == 0) return std::nullopt;
-  const double w = 1.0 / o.point_noise_m;  // whitening
   PlaneLinearization out;
   out.r.resize(rows);
   out.H_pi.resize(rows, 3);
@@ -54,8 +62,10 @@ std::optional<PlaneLinearization> linearize_plane(const State& state, const Plan
     const PlaneInFrame T = plane_in_frame(pi_inA, a, x, calib, o.use_fej);
     const int n = static_cast<int>(pts.size());
     Eigen::MatrixXd G(n, 3);  // d h / d pi_inX, whitened
+    const Eigen::Vector3d n_inX = T.pi_inX.normalized();
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector3d& p = pts[static_cast<std::size_t>(i)];
+      const double w = point_weight(n_inX, p, o);
       out.r(row + i) = -w * point_to_plane_distance(T.pi_inX, p);  // r = 0 - h
       G.row(i) = w * point_to_plane_jacobian(T.pi_inX, p);
     }

@@ -214,7 +214,10 @@ std::string estimator_config_yaml(const Scenario& s) {
   calibration("R_LtoI", "p_IinL", "dt_LtoI", s.initial.lidar);
   out << YAML::Key << "point_noise_m" << YAML::Value << c.lidar_options.range_noise_m;
   out << YAML::Key << "max_clones" << YAML::Value << 8 << YAML::Comment("Table I");
-  out << YAML::Key << "max_slam_planes" << YAML::Value << 8 << YAML::Comment("Table I");
+  // MSCKF planes only: with Table I's 8 SLAM planes the filter is overconfident on these
+  // recordings (420 rpm, 60 s, 3 seeds: LIC position NEES up to 15, LI orientation up to 9;
+  // without: 0.8-3; docs/lidar.md).
+  out << YAML::Key << "max_slam_planes" << YAML::Value << 0 << YAML::Comment("Table I: 8, see docs/lidar.md");
   emit_lidar_frontend(out, c.lidar_options);
   out << YAML::EndMap;
   out << YAML::EndMap;

@@ -26,6 +26,10 @@ struct TrackingOptions {
   int max_new_tracks_per_frame = 40;
   double point_sigma_m = 0.03;        // for the normal test
   double normal_chi2_multiplier = 1.0;
+  // A SLAM plane's track continues only with points within this many point sigmas of the
+  // plane's estimate: small triangles' normals cannot tell a panel from the floor at its foot
+  // (3 cm noise), and a long-lived track that creeps over the crease drags the plane along.
+  double slam_point_gate_sigma = 2.0;
 };
 
 struct PlaneTrack {
@@ -45,6 +49,7 @@ struct TrackingStats {
   int rejected_used = 0;
   int rejected_normal = 0;
   int rejected_plane_distance = 0;
+  int rejected_slam_plane = 0;  // a SLAM track's candidate points off the plane's estimate
   int tracks_continued = 0;
   int tracks_lost = 0;
   int tracks_new = 0;

@@ -15,7 +15,16 @@ struct PlaneLinearizationOptions {
   double point_noise_m = 0.03;
   bool use_fej = true;
   estimator::TimeOffsetModel time_offset_model = estimator::TimeOffsetModel::kCloneJacobian;
+  // Range noise: a point's error is along its ray, so its point-to-plane noise is
+  // sigma |n . u| (u the ray direction), floored by min_point_noise_m (beam width,
+  // quantization). False: isotropic sigma (Eq. 7's n_f ~ N(0, sigma^2 I)).
+  bool range_noise = true;
+  double min_point_noise_m = 0.005;
 };
+
+// Whitening weight of point p (in frame X) for the plane with unit normal n_inX.
+double point_weight(const Eigen::Vector3d& n_inX, const Eigen::Vector3d& p_inX,
+                    const PlaneLinearizationOptions& options);
 
 // r = H_x dx + H_pi dpi + n (whitened), for points observed in frames `from` .. end of the
 // track, plane pi_inA anchored at LiDAR clone anchor_time. Frames whose clone is no longer in
