@@ -66,9 +66,15 @@ void accumulate(const FeedResult& res, const test::SyntheticWorld& world, LidarR
   }
 }
 
+// Sensor outages inside [from, to): no sweeps (LiDAR unplugged), frames without features (dark).
+struct Outages {
+  double lidar_from = -1, lidar_to = -1, camera_from = -1, camera_to = -1;
+};
+
 // with_camera: camera frames at 10 Hz too, and sweeps delivered as the driver does, after their
 // last firing (so camera frames inside a sweep arrive before it).
-LidarRun run(Estimator& est, double duration, unsigned seed, bool with_camera = false) {
+LidarRun run(Estimator& est, double duration, unsigned seed, bool with_camera = false,
+             const Outages& out = {}, double score_from = 0.0) {
   std::mt19937 rng(seed);
   test::SyntheticWorld world(rng);
   const WorldMotion motion{&world};
@@ -91,14 +97,19 @@ LidarRun run(Estimator& est, double duration, unsigned seed, bool with_camera = 
     const double t_lidar = 0.05 + 0.1 * next_sweep;
     if (t_lidar + truth.calib.dt_StoI + sweep_delivery_s <= t) {
       ++next_sweep;
-      results.push_back(est.feed_lidar(lidar::sim::sweep(planes, motion, truth.calib, t_lidar, rng, so)));
+      if (t_lidar < out.lidar_from || t_lidar >= out.lidar_to)
+        results.push_back(est.feed_lidar(lidar::sim::sweep(planes, motion, truth.calib, t_lidar, rng, so)));
     }
     const double t_cam = 0.013 + 0.1 * next_frame;
     if (with_camera && t_cam <= t) {
       ++next_frame;
-      results.push_back(est.feed_camera(world.frame(t_cam, 1.0, rng)));
+      FeatureFrame frame = world.frame(t_cam, 1.0, rng);
+      if (t_cam >= out.camera_from && t_cam < out.camera_to) frame.features.clear();  // dark
+      results.push_back(est.feed_camera(frame));
     }
-    for (const FeedResult& res : results) accumulate(res, world, r);
+    for (const FeedResult& res : results) {
+      if (t >= score_from) accumulate(res, world, r);
+    }
   }
   return r;
 }
@@ -128,6 +139,47 @@ TEST(EstimatorLidar, SweepsUpdateTheFilterAndKeepTheErrorSmall) {
   // LiDAR-IMU calibration is estimated.
   EXPECT_TRUE(est.state().lidar_calib.rotation.active());
   EXPECT_TRUE(est.state().lidar_calib.time_offset.active());
+}
+
+// Fusion: the LiDAR unplugged for 3 s (IMU only) and back; then with the camera, the camera dark
+// for 3 s while the LiDAR carries on, and the LiDAR out while the camera carries on.
+TEST(EstimatorLidar, FilterCarriesOnThroughSensorOutages) {
+  const lidar::sim::Extrinsics truth;
+  {
+    Estimator est(lidar_config(truth.calib));
+    Outages out;
+    out.lidar_from = 4.0;
+    out.lidar_to = 7.0;
+    const LidarRun after = run(est, 12.0, 11, false, out, 7.5);
+    ASSERT_GT(after.count, 0);
+    const double rmse_pos = std::sqrt(after.sum_sq_pos / after.count);
+    std::printf("LI, LiDAR out 4-7 s: %d updates after it, RMSE %.4f m\n", after.lidar_updates, rmse_pos);
+    EXPECT_TRUE(after.finite);
+    EXPECT_GT(after.lidar_updates, 35);  // the sweeps after the outage are processed
+    EXPECT_LT(rmse_pos, 0.15);
+    EXPECT_EQ(est.diagnostic_count(Diagnostic::kNumericalFailure), 0u);
+    EXPECT_LE(est.state().lidar_clones.size(), 8u);
+  }
+  {
+    EstimatorConfig c = lidar_config(truth.calib);
+    c.camera.enabled = true;
+    Estimator est(c);
+    Outages out;
+    out.camera_from = 3.0;
+    out.camera_to = 6.0;
+    out.lidar_from = 7.0;
+    out.lidar_to = 9.0;
+    const LidarRun r = run(est, 12.0, 12, true, out);
+    ASSERT_GT(r.count, 0);
+    const double rmse_pos = std::sqrt(r.sum_sq_pos / r.count);
+    std::printf("LIC, camera dark 3-6 s, LiDAR out 7-9 s: %d visual, %d LiDAR updates, RMSE %.4f m\n",
+                r.visual_updates, r.lidar_updates, rmse_pos);
+    EXPECT_TRUE(r.finite);
+    EXPECT_GT(r.visual_updates, 50);
+    EXPECT_GT(r.lidar_updates, 60);
+    EXPECT_LT(rmse_pos, 0.1);
+    EXPECT_EQ(est.diagnostic_count(Diagnostic::kNumericalFailure), 0u);
+  }
 }
 
 TEST(EstimatorLidar, CameraFramesAndLateSweepsAreInterleavedInTimeOrder) {
