@@ -51,7 +51,7 @@ TEST(LidarOptions, EstimatorConfigLidarSectionIsRead) {
       "lidar:\n  point_noise_m: 0.02\n  max_clones: 6\n"
       "  extraction: {curvature_threshold: 0.01, regions_per_ring: 6}\n"
       "  tracking: {max_match_distance_m: 0.4}\n"
-      "  update: {chi2_multiplier: 2.0, time_offset_model: feature_velocity, range_noise: false,\n"
+      "  update: {chi2_multiplier: 2.0, time_offset_model: feature_velocity, range_noise: true,\n"
       "           min_anchor_distance_m: 0.5}\n");
   ASSERT_TRUE(r.ok) << r.error;
   const LidarOptions& fe = r.config.lidar.frontend;
@@ -59,7 +59,7 @@ TEST(LidarOptions, EstimatorConfigLidarSectionIsRead) {
   EXPECT_EQ(fe.extraction.regions_per_ring, 6);
   EXPECT_DOUBLE_EQ(fe.tracking.max_match_distance_m, 0.4);
   EXPECT_DOUBLE_EQ(fe.update.chi2_multiplier, 2.0);
-  EXPECT_FALSE(fe.update.range_noise);
+  EXPECT_TRUE(fe.update.range_noise);
   EXPECT_DOUBLE_EQ(fe.update.min_anchor_distance_m, 0.5);
   // The filter-level fields override the front end's copies.
   const LidarOptions opt = estimator::lidar_options_from(r.config);

@@ -252,6 +252,7 @@ TEST(PlaneMeasurement, AnchorFrameObservationDependsOnThePlaneOnly) {
 // floored; the sample check: measured ranges of a plane at 70 degrees incidence.
 TEST(PlaneMeasurement, RangeNoiseWeightFollowsTheIncidence) {
   PlaneLinearizationOptions o;
+  o.range_noise = true;
   o.point_noise_m = 0.03;
   o.min_point_noise_m = 0.005;
   const Eigen::Vector3d n(0, 0, 1);  // the plane z = -2 seen from the origin

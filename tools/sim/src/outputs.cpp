@@ -159,6 +159,7 @@ void emit_lidar_frontend(YAML::Emitter& out, const LidarOptions& sim) {
   out << YAML::Key << "max_msckf_planes" << YAML::Value << u.max_msckf_planes;
   out << YAML::Key << "slam_min_angle_deg" << YAML::Value << u.slam_min_angle_deg << YAML::Comment("paper Sec. II-C");
   out << YAML::Key << "max_plane_rms_m" << YAML::Value << u.max_plane_rms_m;
+  out << YAML::Key << "range_noise" << YAML::Value << u.range_noise << YAML::Comment("isotropic, see docs/lidar.md");
   out << YAML::Key << "time_offset_model" << YAML::Value << "clone_jacobian";
   out << YAML::EndMap;
 }

@@ -28,7 +28,7 @@ struct PlaneUpdateOptions {
   // n d is singular at d = 0 and badly nonlinear near it (a plane whose extension the sensor
   // crosses); at insertion and at every anchor change, else the plane is marginalized.
   double min_anchor_distance_m = 0.3;
-  bool range_noise = true;          // point noise along the ray (see PlaneLinearizationOptions)
+  bool range_noise = false;         // point noise along the ray (see PlaneLinearizationOptions)
   double min_point_noise_m = 0.005; // floor of the point-to-plane noise with range_noise
   int max_clones = 8;               // LiDAR window; the oldest clone is marginalized beyond it
   bool marginalize_oldest_clone = true;

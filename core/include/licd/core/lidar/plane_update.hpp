@@ -17,8 +17,9 @@ struct PlaneLinearizationOptions {
   estimator::TimeOffsetModel time_offset_model = estimator::TimeOffsetModel::kCloneJacobian;
   // Range noise: a point's error is along its ray, so its point-to-plane noise is
   // sigma |n . u| (u the ray direction), floored by min_point_noise_m (beam width,
-  // quantization). False: isotropic sigma (Eq. 7's n_f ~ N(0, sigma^2 I)).
-  bool range_noise = true;
+  // quantization). False: isotropic sigma (Eq. 7's n_f ~ N(0, sigma^2 I)), the default: at
+  // grazing incidence the range-only model is overconfident (corridor walls, docs/lidar.md).
+  bool range_noise = false;
   double min_point_noise_m = 0.005;
 };
 
