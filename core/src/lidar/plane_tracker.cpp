@@ -97,6 +97,10 @@ bool within(const std::vector<Eigen::Vector3d>& pts, double max_d) {
   return true;
 }
 
+Eigen::Matrix3d lidar_frame_pose_rotation(const estimator::Clone& c, const estimator::State& state) {
+  return c.pose.R_ItoG * state.lidar_calib.R_StoI;
+}
+
 // The SLAM plane of a track seen from clone b: point-to-plane distances of new points.
 struct SlamPlaneGate {
   bool active = false;
@@ -125,7 +129,14 @@ SlamPlaneGate slam_plane_gate(const estimator::State& state, const PlaneTrack& t
   g.T_BtoA = relative_lidar_pose(a->second.pose, b.pose, state.lidar_calib);
   g.d_A = plane->second.pi_inA.norm();
   g.n_inA = plane->second.pi_inA / g.d_A;
-  g.max_distance = o.slam_point_gate_sigma * o.point_sigma_m;
+  // Plus 3 sigma of the newest clone's position relative to the anchor along the normal: the
+  // prediction itself is uncertain (large after a gap in the LiDAR data).
+  const Eigen::Vector3d n_inG = lidar_frame_pose_rotation(a->second, state) * g.n_inA;
+  const int ia = a->second.var.index + 3, ib = b.var.index + 3;
+  const Eigen::Matrix3d P_rel = state.P.block<3, 3>(ib, ib) + state.P.block<3, 3>(ia, ia) -
+                                state.P.block<3, 3>(ib, ia) - state.P.block<3, 3>(ia, ib);
+  const double var_rel = std::max(0.0, n_inG.dot(P_rel * n_inG));
+  g.max_distance = std::sqrt(std::pow(o.slam_point_gate_sigma * o.point_sigma_m, 2) + 9.0 * var_rel);
   return g;
 }
 

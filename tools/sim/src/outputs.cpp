@@ -151,6 +151,7 @@ void emit_lidar_frontend(YAML::Emitter& out, const LidarOptions& sim) {
   out << YAML::Key << "max_tracks" << YAML::Value << t.max_tracks;
   out << YAML::Key << "max_new_tracks_per_frame" << YAML::Value << t.max_new_tracks_per_frame;
   out << YAML::Key << "normal_chi2_multiplier" << YAML::Value << t.normal_chi2_multiplier;
+  out << YAML::Key << "slam_point_gate_sigma" << YAML::Value << t.slam_point_gate_sigma;
   out << YAML::EndMap;
   const lidar::PlaneUpdateOptions& u = o.update;
   out << YAML::Key << "update" << YAML::Value << YAML::BeginMap;
@@ -215,10 +216,7 @@ std::string estimator_config_yaml(const Scenario& s) {
   calibration("R_LtoI", "p_IinL", "dt_LtoI", s.initial.lidar);
   out << YAML::Key << "point_noise_m" << YAML::Value << c.lidar_options.range_noise_m;
   out << YAML::Key << "max_clones" << YAML::Value << 8 << YAML::Comment("Table I");
-  // MSCKF planes only: with Table I's 8 SLAM planes the filter is overconfident on these
-  // recordings (420 rpm, 60 s, 3 seeds: LIC position NEES up to 15, LI orientation up to 9;
-  // without: 0.8-3; docs/lidar.md).
-  out << YAML::Key << "max_slam_planes" << YAML::Value << 0 << YAML::Comment("Table I: 8, see docs/lidar.md");
+  out << YAML::Key << "max_slam_planes" << YAML::Value << 8 << YAML::Comment("Table I");
   emit_lidar_frontend(out, c.lidar_options);
   out << YAML::EndMap;
   out << YAML::EndMap;

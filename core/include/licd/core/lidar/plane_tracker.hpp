@@ -29,7 +29,9 @@ struct TrackingOptions {
   // A SLAM plane's track continues only with points within this many point sigmas of the
   // plane's estimate: small triangles' normals cannot tell a panel from the floor at its foot
   // (3 cm noise), and a long-lived track that creeps over the crease drags the plane along.
-  double slam_point_gate_sigma = 2.0;
+  // 1 sigma of the (isotropic, conservative) point noise: 2 left LI NEES at 37 / 36 on a
+  // lic-sim room run, 1 gives 0.7 / 1.9 (docs/lidar.md).
+  double slam_point_gate_sigma = 1.0;
 };
 
 struct PlaneTrack {
