@@ -24,7 +24,9 @@ sensors:
     width: 752
     height: 480
     fps: 20
-    queue: {capacity: 8, drop: oldest}
+    calibration: ""         # Kalibr camchain (intrinsics, distortion); required with the camera on
+    name: cam0              # the camera's entry in the camchain
+    queue: {capacity: 8, drop: oldest}   # images to the tracker, and feature frames to the estimator
 
 extrinsics:                 # p_inX = R_ItoX * p_inI + p_IinX
   lidar:
@@ -45,7 +47,10 @@ noise:
   lidar: {sigma_point: 0.03}   # m
   camera: {sigma_pixel: 1.0}   # px
 
-# Estimator options (the keys of config/estimator/*.yaml), validated by the estimator itself
+# Estimator options (the keys of config/estimator/*.yaml), validated by the estimator itself.
+# The sensors' `enabled` switches above decide which sensors the estimator uses (its own
+# camera.enabled / lidar.enabled are overridden); an estimator-only file given as --config uses
+# its own switches.
 # (licd/core/estimator/config.hpp); errors read "estimator: key 'camera.pixel_noise_px': ...".
 estimator: {}
 

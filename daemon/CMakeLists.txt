@@ -2,6 +2,8 @@
 # pieces (configuration, queues, logging, systemd, status, real time). Depends on licd_core.
 find_package(Threads REQUIRED)
 
+add_subdirectory(pipeline)  # licd_pipeline: decoders, camera front end, estimator feeding
+
 # Boost.Asio 1.74's scheduler trips g++ 12's -Wnull-dereference after inlining (a false
 # positive inside the library); silence it only in the files that include Asio.
 set(LICD_ASIO_SOURCES src/udp_sender.cpp src/pose_outputs.cpp tools/lic_subscribe.cpp)
@@ -68,8 +70,9 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_
 
 # licd: the daemon (app/: drivers' threads, estimator loop, modes; main.cpp parses arguments).
 add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/drivers.cpp)
-target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::core licd::vlp16 licd::xsens
-                                   licd::recording licd::driver_common licd::toolkit CLI11::CLI11 yaml-cpp)
+target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::pipeline licd::core licd::vlp16 licd::xsens
+                                   licd::recording licd::driver_common licd::camera_io licd::vision licd::toolkit
+                                   CLI11::CLI11 yaml-cpp)
 target_include_directories(licd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
 licd_set_warnings(licd)
 install(TARGETS licd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

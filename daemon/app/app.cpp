@@ -42,10 +42,6 @@ DaemonConfig prepare_config(const AppOptions& o) {
   DaemonConfig c = load_licd_config(o.config_file);
   add_command_line_outputs(c, o.udp_out, o.mavlink_out, o.can_out);
   if (!o.status_socket.empty()) c.status_socket = o.status_socket;
-  if (c.camera.enabled) {
-    log_line(LogPriority::kWarning, "camera: the daemon's camera front end is not wired yet; camera disabled");
-    c.camera.enabled = false;
-  }
   return c;
 }
 
@@ -54,7 +50,27 @@ void restrict_to_recording(DaemonConfig& c, const std::string& dir) {
   const recording::RecordingReader probe(dir);
   c.imu.enabled = c.imu.enabled && probe.manifest().imu.has_value();
   c.lidar.enabled = c.lidar.enabled && probe.manifest().lidar.has_value();
+  c.camera.enabled = c.camera.enabled && !probe.manifest().cameras.empty();
   if (!c.imu.enabled) throw std::runtime_error(dir + ": the recording has no IMU stream (the base sensor)");
+}
+
+// The camera's intrinsics: the recording's camchain in a replay, sensors.camera.calibration live.
+CameraIntrinsics camera_intrinsics_for(const DaemonConfig& c, const AppOptions& o) {
+  if (!o.replay_dir.empty()) {
+    const recording::RecordingReader probe(o.replay_dir);
+    return pipeline::recording_camera_intrinsics(probe.manifest(), o.replay_dir);
+  }
+  if (c.camera.calibration.empty()) throw std::runtime_error("sensors.camera.calibration: required with the camera on");
+  return pipeline::camera_intrinsics(c.camera.calibration, c.camera.name);
+}
+
+// The daemon's sensor switches decide what the estimator uses.
+estimator::EstimatorConfig estimator_config_for(const DaemonConfig& c, const std::optional<CameraIntrinsics>& intr) {
+  estimator::EstimatorConfig e = c.estimator_config;
+  e.camera.enabled = c.camera.enabled;
+  e.lidar.enabled = c.lidar.enabled;
+  if (intr) pipeline::set_camera_intrinsics(e, *intr);
+  return e;
 }
 
 std::unique_ptr<recording::Recorder> open_recorder(const DaemonConfig& c, const std::string& dir) {
@@ -86,6 +102,7 @@ void register_health(StatusBoard& board, const SensorHealth& health) {
   };
   add("imu", health.imu);
   add("lidar", health.lidar);
+  add("camera", health.camera);
 }
 
 // Reports sensors going silent and coming back (rate limited).
@@ -99,6 +116,7 @@ void watch_health(SensorHealth& health, const DaemonConfig& c, RateLimiter& limi
   };
   watch("imu", health.imu, c.imu.enabled);
   watch("lidar", health.lidar, c.lidar.enabled);
+  watch("camera", health.camera, c.camera.enabled);
 }
 
 }  // namespace
@@ -107,9 +125,11 @@ int run_daemon(const AppOptions& o) {
   const sigset_t signals = block_termination_signals();
   DaemonConfig config;
   std::unique_ptr<PoseOutputs> outputs;
+  std::optional<CameraIntrinsics> intrinsics;
   try {
     config = prepare_config(o);
     if (!o.replay_dir.empty()) restrict_to_recording(config, o.replay_dir);
+    if (config.camera.enabled) intrinsics = camera_intrinsics_for(config, o);
     outputs = std::make_unique<PoseOutputs>(config);
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
@@ -127,23 +147,32 @@ int run_daemon(const AppOptions& o) {
   StatusBoard board;
   SystemdNotifier notifier;
   try {
-    EstimatorLoop loop(config, queues, channel, health, heartbeat, o.trajectory_out);
+    EstimatorLoop loop(config, estimator_config_for(config, intrinsics), queues, channel, health, heartbeat,
+                       o.trajectory_out);
     OutputThreads output_threads(channel, *outputs, config.realtime.outputs);
     std::unique_ptr<recording::Recorder> recorder;
     std::unique_ptr<LiveImu> imu;
     std::unique_ptr<LiveLidar> lidar;
+    std::unique_ptr<LiveCamera> camera;
+    std::unique_ptr<CameraThread> tracker;
     std::unique_ptr<ReplaySource> replay;
 
     register_queue_status(board, "queues.imu", queues.imu);
     register_queue_status(board, "queues.lidar", queues.lidar);
+    register_queue_status(board, "queues.camera_images", queues.images);
+    register_queue_status(board, "queues.camera_features", queues.features);
     register_health(board, health);
     loop.register_status(board);
     outputs->register_status(board);
     output_threads.register_status(board);
     loop.start();
+    if (config.camera.enabled) {
+      tracker = std::make_unique<CameraThread>(config, *intrinsics, queues);
+      tracker->register_status(board);
+    }
 
     if (!o.replay_dir.empty()) {
-      replay = std::make_unique<ReplaySource>(config, ReplayOptions{o.replay_dir, o.speed}, queues, health);
+      replay = std::make_unique<ReplaySource>(config, ReplayOptions{o.replay_dir, o.speed, o.loops}, queues, health);
       replay->register_status(board);
       replay->start();
     } else {
@@ -155,6 +184,10 @@ int run_daemon(const AppOptions& o) {
       if (config.imu.enabled) {
         imu = std::make_unique<LiveImu>(config, queues, health, recorder.get());
         imu->register_status(board);
+      }
+      if (config.camera.enabled) {
+        camera = std::make_unique<LiveCamera>(config, queues, health);
+        camera->register_status(board);
       }
     }
 
@@ -181,17 +214,25 @@ int run_daemon(const AppOptions& o) {
       if (replay && replay->finished()) break;
     }
     notifier.stopping();
-    imu.reset();    // drivers first, then the loop drains what they queued
+    imu.reset();    // drivers first, then the camera front end, then the loop drains the queues
     lidar.reset();
+    camera.reset();
     replay.reset();
+    tracker.reset();
     loop.stop(/*drain=*/true);
     if (recorder) recorder->close();
-    std::fprintf(stderr, "<6>licd: stopped; %llu IMU samples, %llu updates, %llu poses (%llu coalesced by the outputs), %llu LiDAR sweeps not used\n",
-                 static_cast<unsigned long long>(loop.counters().imu_fed.load()),
-                 static_cast<unsigned long long>(loop.counters().updates.load()),
-                 static_cast<unsigned long long>(loop.counters().poses_published.load()),
-                 static_cast<unsigned long long>(output_threads.coalesced()),
-                 static_cast<unsigned long long>(loop.counters().lidar_sweeps_not_used.load()));
+    const EstimatorLoopCounters& n = loop.counters();
+    std::fprintf(stderr, "<6>licd: stopped; %llu IMU samples, %llu LiDAR sweeps, %llu camera frames fed; %llu updates "
+                 "(%llu LiDAR, %llu camera), %llu re-initializations, %llu poses (%llu coalesced by the outputs)\n",
+                 static_cast<unsigned long long>(n.imu_fed.load()), static_cast<unsigned long long>(n.sweeps_fed.load()),
+                 static_cast<unsigned long long>(n.frames_fed.load()), static_cast<unsigned long long>(n.updates.load()),
+                 static_cast<unsigned long long>(n.lidar_updates.load()),
+                 static_cast<unsigned long long>(n.camera_updates.load()), static_cast<unsigned long long>(n.resets.load()),
+                 static_cast<unsigned long long>(n.poses_published.load()),
+                 static_cast<unsigned long long>(output_threads.coalesced()));
+    const LatencyHistogram& lat = output_threads.ingest_to_send();
+    std::fprintf(stderr, "<6>licd: latency IMU sample -> pose sent: %llu samples, p50 %.0f us, p99 %.0f us, max %.0f us\n",
+                 static_cast<unsigned long long>(lat.count()), lat.quantile_us(0.5), lat.quantile_us(0.99), lat.max_us());
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
     return 1;

@@ -11,6 +11,7 @@ struct AppOptions {
   std::string config_file;
   std::string replay_dir;     // --replay DIR
   double speed = 1.0;         // --speed X; 0 with --fast
+  int loops = 1;              // --loop N: replay the recording N times (benchmarks)
   std::string record_dir;     // --record DIR
   std::vector<std::string> udp_out, mavlink_out, can_out;
   std::string status_socket;  // --status-socket PATH: overrides status.socket

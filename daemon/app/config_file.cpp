@@ -36,7 +36,10 @@ DaemonConfig load_licd_config(const std::string& file) {
   if (is_daemon_config(root)) return parse_daemon_config(root);
   YAML::Node wrapped(YAML::NodeType::Map);
   wrapped["estimator"] = root;
-  return parse_daemon_config(wrapped);
+  DaemonConfig c = parse_daemon_config(wrapped);
+  c.camera.enabled = c.estimator_config.camera.enabled;  // the file's own sensor switches
+  c.lidar.enabled = c.estimator_config.lidar.enabled;
+  return c;
 }
 
 }  // namespace licd::daemon

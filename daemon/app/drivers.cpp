@@ -1,9 +1,12 @@
 #include "drivers.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "licd/daemon/log.hpp"
 #include "licd/daemon/realtime.hpp"
+#include "licd/drivers/camera/v4l2_camera.hpp"
+#include "licd/vision/klt_tracker.hpp"
 
 namespace licd::daemon {
 
@@ -25,25 +28,25 @@ vlp16::UdpSourceConfig udp_options(const LidarConfig& c) {
   return o;
 }
 
-vlp16::DriverConfig lidar_driver_config(const LidarConfig& c) {
-  vlp16::DriverConfig d;
-  d.data_port = c.data_port;  // the driver tells data from position packets by port
-  d.position_port = c.position_port;
-  return d;
-}
-
-// A recording keeps the ports it was captured on.
-vlp16::DriverConfig replay_lidar_config(const recording::Manifest& m) {
-  vlp16::DriverConfig d;
-  if (m.lidar) {
-    d.data_port = m.lidar->data_port;
-    d.position_port = m.lidar->position_port;
-  }
-  return d;
+camera::V4l2CameraOptions v4l2_options(const CameraConfig& c) {
+  camera::V4l2CameraOptions o;
+  o.device = c.device;
+  o.width = c.width;
+  o.height = c.height;
+  o.fps = c.fps;
+  return o;
 }
 
 void log_realtime(const std::string& error) {
   if (!error.empty()) log_line(LogPriority::kWarning, error);
+}
+
+// Sleeps up to ns in short slices; false when stopped meanwhile.
+bool sleep_unless_stopped(const std::stop_token& stop, std::int64_t ns) {
+  for (std::int64_t left = ns; left > 0 && !stop.stop_requested(); left -= 50'000'000) {
+    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<std::int64_t>(left, 50'000'000)));
+  }
+  return !stop.stop_requested();
 }
 
 }  // namespace
@@ -67,7 +70,7 @@ LiveImu::LiveImu(const DaemonConfig& config, SensorQueues& queues, SensorHealth&
     source_.run(stop, [this](const xsens::MtData2Packet&, const std::optional<ImuSample>& s) {
       if (!s) return;
       health_.seen(monotonic_now_ns());
-      queues_.imu.push(*s);
+      queues_.imu.push(queues_.tag(*s, s->stamp.arrival_ns));
       queues_.wake();
     });
   });
@@ -91,8 +94,8 @@ LiveLidar::LiveLidar(const DaemonConfig& config, SensorQueues& queues, SensorHea
     : queues_(queues),
       health_(health.lidar),
       recorder_(recorder),
-      driver_(lidar_driver_config(config.lidar), [this](LidarSweep&& sweep) {
-        queues_.lidar.push(std::move(sweep));
+      input_(config.lidar.data_port, config.lidar.position_port, [this](LidarSweep& sweep) {
+        queues_.lidar.push(queues_.tag(std::move(sweep)));
         queues_.wake();
       }) {
   source_ = std::make_unique<vlp16::UdpSource>(udp_options(config.lidar),
@@ -117,9 +120,7 @@ void LiveLidar::on_datagram(const vlp16::Datagram& d) {
     dst.port = d.dst_port;
     recorder_->push_lidar(d.arrival_ns, recording::Endpoint{}, dst, d.payload);
   }
-  const std::uint64_t before = driver_.stats().data_packets;
-  driver_.on_datagram(d);
-  if (driver_.stats().data_packets != before) health_.seen(monotonic_now_ns());
+  if (input_.push(d)) health_.seen(monotonic_now_ns());
 }
 
 void LiveLidar::register_status(StatusBoard& board) {
@@ -128,19 +129,106 @@ void LiveLidar::register_status(StatusBoard& board) {
   board.add_number("lidar", "data_packets", [this] { return static_cast<double>(health_.count()); });
 }
 
+// --- live camera ------------------------------------------------------------------------------
+
+LiveCamera::LiveCamera(const DaemonConfig& config, SensorQueues& queues, SensorHealth& health)
+    : config_(config), queues_(queues), health_(health.camera) {
+  thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
+}
+
+LiveCamera::~LiveCamera() {
+  thread_.request_stop();  // read() returns with the next frame or the device's timeout
+}
+
+// A device that fails (unplugged, timeouts) is closed and reopened every second, so a camera
+// that returns is picked up without a restart.
+void LiveCamera::run(std::stop_token stop) {
+  log_realtime(apply_thread_realtime("camera", config_.realtime.camera));
+  camera::V4l2Camera cam(v4l2_options(config_.camera));
+  while (!stop.stop_requested()) {
+    if (!cam.is_open() && !cam.open()) {
+      failures_.fetch_add(1, std::memory_order_relaxed);
+      if (!sleep_unless_stopped(stop, 1'000'000'000)) break;
+      reopens_.fetch_add(1, std::memory_order_relaxed);
+      continue;
+    }
+    auto frame = cam.read();
+    if (!frame) {
+      cam.close();
+      continue;
+    }
+    health_.seen(monotonic_now_ns());
+    frames_.fetch_add(1, std::memory_order_relaxed);
+    queues_.images.push(queues_.tag(std::move(*frame)));
+    queues_.camera_wake.wake();
+  }
+}
+
+void LiveCamera::register_status(StatusBoard& board) {
+  board.add_counter("camera", "frames", &frames_);
+  board.add_counter("camera", "open_failures", &failures_);
+  board.add_counter("camera", "reopens", &reopens_);
+}
+
+// --- camera front end -------------------------------------------------------------------------
+
+CameraThread::CameraThread(const DaemonConfig& config, const CameraIntrinsics& intrinsics, SensorQueues& queues)
+    : config_(config), queues_(queues), front_end_(intrinsics) {
+  vision::set_vision_threads(1);  // the tracker stays on this thread's core (and deterministic)
+  thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
+}
+
+CameraThread::~CameraThread() {
+  thread_.request_stop();
+  queues_.camera_wake.wake();
+  if (thread_.joinable()) thread_.join();
+}
+
+// Each image is tracked and its feature frame queued with the image's arrival order and
+// ingest time, so the estimator loop merges it where the image arrived.
+void CameraThread::run(std::stop_token stop) {
+  log_realtime(apply_thread_realtime("camera-tracker", config_.realtime.camera));
+  while (!stop.stop_requested()) {
+    const std::uint32_t seen = queues_.camera_wake.ticket();
+    Queued<CameraFrame> image;
+    bool any = false;
+    while (queues_.images.pop(image)) {
+      any = true;
+      if (auto features = front_end_.track(image.value)) {
+        queues_.features.push({std::move(*features), image.order, image.ingest_ns});
+        queues_.wake();
+      } else {
+        frames_rejected_.store(front_end_.rejected(), std::memory_order_relaxed);
+      }
+      queues_.images_done.fetch_add(1, std::memory_order_release);
+    }
+    if (!any && !stop.stop_requested()) queues_.camera_wake.wait(seen);
+  }
+}
+
+void CameraThread::register_status(StatusBoard& board) {
+  board.add_counter("camera", "frames_rejected_by_tracker", &frames_rejected_);
+}
+
 // --- replay -----------------------------------------------------------------------------------
 
 ReplaySource::ReplaySource(const DaemonConfig& config, ReplayOptions options, SensorQueues& queues,
                            SensorHealth& health)
-    : config_(config),
-      options_(std::move(options)),
-      queues_(queues),
-      health_(health),
-      reader_(options_.dir),
-      imu_decoder_([this](std::int64_t sensor_ns, std::int64_t arrival_ns) { return clock_.observe(sensor_ns, arrival_ns); }),
-      lidar_driver_(replay_lidar_config(reader_.manifest()), [this](LidarSweep&& sweep) {
-        if (stop_ != nullptr) push_waiting(queues_.lidar, std::move(sweep), *stop_);
-      }) {}
+    : config_(config), options_(std::move(options)), queues_(queues), health_(health) {
+  open_pass();
+}
+
+void ReplaySource::open_pass() {
+  reader_ = std::make_unique<recording::RecordingReader>(options_.dir);
+  pipeline::MeasurementSinks sinks;
+  sinks.imu = [this](const ImuSample& s) {
+    health_.imu.seen(monotonic_now_ns());
+    push_waiting(queues_.imu, s);
+  };
+  if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { push_waiting(queues_.lidar, std::move(sweep)); };
+  if (config_.camera.enabled) sinks.camera = [this](const CameraFrame& frame) { on_image(frame); };
+  decoder_ = std::make_unique<pipeline::RecordingDecoder>(reader_->manifest(), std::move(sinks));
+}
 
 ReplaySource::~ReplaySource() {
   thread_.request_stop();
@@ -151,25 +239,34 @@ void ReplaySource::start() {
   thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
 }
 
+// Each pass after the first is shifted by the recording's span plus 1 s: an IMU gap longer
+// than the sensor timeout, so the estimator re-initializes at the start of every pass.
 void ReplaySource::run(std::stop_token stop) {
-  stop_ = &stop;
+  stop_ = stop;
   start_ns_ = monotonic_now_ns();
-  while (!stop.stop_requested()) {
-    auto ev = reader_.next();
-    if (!ev) break;
-    pace(stop, ev->arrival_ns);
-    events_.fetch_add(1, std::memory_order_relaxed);
-    if (ev->kind == recording::Event::ImuSerial) {
-      on_imu(*ev, stop);
-    } else if (ev->kind == recording::Event::LidarUdp && config_.lidar.enabled) {
-      health_.lidar.seen(monotonic_now_ns());
-      lidar_driver_.on_datagram({ev->bytes, ev->arrival_ns, 0, ev->dst_port});
-    } else if (ev->kind == recording::Event::CameraImage) {
-      camera_frames_not_used_.fetch_add(1, std::memory_order_relaxed);  // camera front end: not wired yet
+  std::int64_t offset_ns = 0, last_arrival_ns = INT64_MIN;
+  for (int pass = 0; pass < options_.loops && !stop.stop_requested(); ++pass) {
+    if (pass > 0) {
+      open_pass();
+      offset_ns = last_arrival_ns - first_arrival_ns_ + 1'000'000'000;
     }
+    while (!stop.stop_requested()) {
+      auto ev = reader_->next();
+      if (!ev) break;
+      ev->arrival_ns += offset_ns;
+      if (ev->kind == recording::Event::CameraImage) {
+        ev->frame.stamp.sensor_ns += offset_ns;
+        ev->frame.stamp.arrival_ns += offset_ns;
+        ev->frame.stamp.host_ns += offset_ns;
+      }
+      last_arrival_ns = std::max(last_arrival_ns, ev->arrival_ns);
+      pace(stop, ev->arrival_ns);
+      events_.fetch_add(1, std::memory_order_relaxed);
+      if (ev->kind == recording::Event::LidarUdp && config_.lidar.enabled) health_.lidar.seen(monotonic_now_ns());
+      decoder_->push(*ev);
+    }
+    if (!stop.stop_requested()) decoder_->finish();
   }
-  if (!stop.stop_requested()) lidar_driver_.finish();
-  stop_ = nullptr;
   finished_.store(true, std::memory_order_release);
   queues_.wake();
 }
@@ -179,33 +276,42 @@ void ReplaySource::pace(std::stop_token& stop, std::int64_t arrival_ns) {
   if (first_arrival_ns_ == INT64_MIN) first_arrival_ns_ = arrival_ns;
   if (options_.speed <= 0) return;
   const auto due = start_ns_ + static_cast<std::int64_t>(static_cast<double>(arrival_ns - first_arrival_ns_) / options_.speed);
-  for (std::int64_t now = monotonic_now_ns(); now < due && !stop.stop_requested(); now = monotonic_now_ns()) {
-    std::this_thread::sleep_for(std::chrono::nanoseconds(std::min<std::int64_t>(due - now, 50'000'000)));
-  }
+  sleep_unless_stopped(stop, due - monotonic_now_ns());
 }
 
-void ReplaySource::on_imu(const recording::Event& ev, std::stop_token& stop) {
-  imu_decoder_.push(ev.bytes, ev.arrival_ns, [&](const xsens::MtData2Packet&, const std::optional<ImuSample>& s) {
-    if (!s) return;
-    health_.imu.seen(monotonic_now_ns());
-    push_waiting(queues_.imu, *s, stop);
-  });
+// --fast: the next events wait until the camera thread has tracked this image, as lic-replay
+// tracks it before reading on; paced replays do not wait (a live camera would not either).
+void ReplaySource::on_image(const CameraFrame& frame) {
+  health_.camera.seen(monotonic_now_ns());
+  // Room for this image's feature frame too: the tracker's queue must not drop in a replay.
+  const std::uint64_t room = queues_.features.config().capacity;
+  while (queue_fill(queues_.features) + queue_fill(queues_.images) >= room && !stop_.stop_requested()) {
+    queues_.wake();
+    std::this_thread::sleep_for(std::chrono::microseconds(200));
+  }
+  push_waiting(queues_.images, frame);
+  queues_.camera_wake.wake();
+  if (options_.speed > 0) return;
+  const std::uint64_t target = queues_.images.counters().pushed;
+  while (queues_.images_done.load(std::memory_order_acquire) < target && !stop_.stop_requested()) {
+    std::this_thread::sleep_for(std::chrono::microseconds(50));
+  }
 }
 
 // A replay is not a live sensor: it waits for room (the estimator's pace) instead of dropping.
 template <typename T>
-void ReplaySource::push_waiting(SensorQueue<T>& q, T item, std::stop_token& stop) {
-  while (queue_fill(q) >= q.config().capacity && !stop.stop_requested()) {
+void ReplaySource::push_waiting(SensorQueue<Queued<T>>& q, T item) {
+  while (queue_fill(q) >= q.config().capacity && !stop_.stop_requested()) {
     queues_.wake();
+    queues_.camera_wake.wake();
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
-  q.push(std::move(item));
+  q.push(queues_.tag(std::move(item)));
   queues_.wake();
 }
 
 void ReplaySource::register_status(StatusBoard& board) {
   board.add_counter("replay", "events", &events_);
-  board.add_counter("replay", "camera_frames_not_used", &camera_frames_not_used_);
   board.add_text("replay", "finished", [this] { return std::string(finished() ? "yes" : "no"); });
 }
 

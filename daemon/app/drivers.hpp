@@ -1,12 +1,16 @@
 #pragma once
 // The daemon's driver threads, each pushing into its own SensorQueue and never blocking:
 //   LiveImu      Xsens serial (XsensSerialSource: reconnects on its own) -> ImuSample
-//   LiveLidar    VLP-16 UDP (UdpSource) -> Vlp16Driver -> LidarSweep
+//   LiveLidar    VLP-16 UDP (UdpSource) -> pipeline::LidarInput -> LidarSweep
+//   LiveCamera   V4L2 (camera::V4l2Camera; reopened when the device fails) -> CameraFrame
+//   CameraThread the camera's KLT front end (pipeline::CameraFrontEnd): images -> feature frames
 //   ReplaySource a recording read in arrival order and paced at real time, scaled (--speed)
-//                or as fast as the estimator takes it (--fast); it decodes with the same
-//                decoders as the live drivers and pushes into the same queues. Unlike a live
-//                driver it waits for room instead of dropping: a replay loses nothing.
-// With a Recorder, the live drivers also hand their raw bytes to it (licd --record).
+//                or as fast as the estimator takes it (--fast), decoded by the same
+//                pipeline::RecordingDecoder as lic-replay's and pushed into the same queues.
+//                Unlike a live driver it waits for room instead of dropping: a replay loses
+//                nothing. With --fast it also waits for the camera thread after each image, so
+//                that the estimator sees lic-replay's feeding order.
+// With a Recorder, the live IMU and LiDAR drivers also hand their raw bytes to it (--record).
 #include <atomic>
 #include <cstdint>
 #include <memory>
@@ -21,6 +25,9 @@
 #include "licd/drivers/recording/recording_reader.hpp"
 #include "licd/drivers/vlp16/driver.hpp"
 #include "licd/drivers/xsens/serial_source.hpp"
+#include "licd/pipeline/camera_front_end.hpp"
+#include "licd/pipeline/lidar_input.hpp"
+#include "licd/pipeline/recording_decoder.hpp"
 #include "pipeline.hpp"
 
 namespace licd::daemon {
@@ -55,14 +62,47 @@ class LiveLidar {
   SensorQueues& queues_;
   StreamHealth& health_;
   recording::Recorder* recorder_;
-  vlp16::Vlp16Driver driver_;
+  pipeline::LidarInput input_;
   std::unique_ptr<vlp16::UdpSource> source_;
   std::thread thread_;
+};
+
+class LiveCamera {
+ public:
+  LiveCamera(const DaemonConfig& config, SensorQueues& queues, SensorHealth& health);
+  ~LiveCamera();
+  void register_status(StatusBoard& board);
+
+ private:
+  void run(std::stop_token stop);
+
+  const DaemonConfig& config_;
+  SensorQueues& queues_;
+  StreamHealth& health_;
+  std::atomic<std::uint64_t> frames_{0}, failures_{0}, reopens_{0};
+  std::jthread thread_;
+};
+
+class CameraThread {
+ public:
+  CameraThread(const DaemonConfig& config, const CameraIntrinsics& intrinsics, SensorQueues& queues);
+  ~CameraThread();  // stops and joins
+  void register_status(StatusBoard& board);
+
+ private:
+  void run(std::stop_token stop);
+
+  const DaemonConfig& config_;
+  SensorQueues& queues_;
+  pipeline::CameraFrontEnd front_end_;
+  std::atomic<std::uint64_t> frames_rejected_{0};
+  std::jthread thread_;
 };
 
 struct ReplayOptions {
   std::string dir;
   double speed = 1.0;  // 0 = as fast as possible
+  int loops = 1;       // --loop N: the recording N times, each pass 1 s after the previous one
 };
 
 class ReplaySource {
@@ -73,25 +113,25 @@ class ReplaySource {
   void start();
   bool finished() const { return finished_.load(std::memory_order_acquire); }
   void register_status(StatusBoard& board);
+  const recording::Manifest& manifest() const { return reader_->manifest(); }
 
  private:
+  void open_pass();  // a fresh reader and decoder (the decoders' clock translators start over)
   void run(std::stop_token stop);
   void pace(std::stop_token& stop, std::int64_t arrival_ns);
-  void on_imu(const recording::Event& ev, std::stop_token& stop);
+  void on_image(const CameraFrame& frame);
   template <typename T>
-  void push_waiting(SensorQueue<T>& q, T item, std::stop_token& stop);
+  void push_waiting(SensorQueue<Queued<T>>& q, T item);
 
   const DaemonConfig& config_;
   ReplayOptions options_;
   SensorQueues& queues_;
   SensorHealth& health_;
-  recording::RecordingReader reader_;
-  ClockTranslator clock_;
-  xsens::XsensStreamDecoder imu_decoder_;
-  vlp16::Vlp16Driver lidar_driver_;
-  std::stop_token* stop_ = nullptr;  // valid while run() executes (the sweep callback uses it)
+  std::unique_ptr<recording::RecordingReader> reader_;
+  std::unique_ptr<pipeline::RecordingDecoder> decoder_;
+  std::stop_token stop_;  // run()'s token (the decoder's sinks use it)
   std::int64_t first_arrival_ns_ = INT64_MIN, start_ns_ = 0;
-  std::atomic<std::uint64_t> events_{0}, camera_frames_not_used_{0};
+  std::atomic<std::uint64_t> events_{0};
   std::atomic<bool> finished_{false};
   std::jthread thread_;
 };

@@ -1,6 +1,6 @@
 // licd: the real-time LiDAR-inertial-camera odometry daemon (docs/daemon.md).
 //   licd --config FILE [--udp-out H:P] [--mavlink-out H:P] [--can-out IFACE] [--record DIR]
-//   licd --config FILE --replay DIR [--speed X | --fast]
+//   licd --config FILE --replay DIR [--speed X | --fast] [--loop N]
 //   licd status [--socket PATH]
 #include <CLI/CLI.hpp>
 
@@ -16,6 +16,8 @@ int main(int argc, char** argv) {
   app.add_option("--config", o.config_file, "daemon or estimator configuration (YAML)");
   auto* replay = app.add_option("--replay", o.replay_dir, "replay a recording through the daemon");
   auto* speed = app.add_option("--speed", o.speed, "replay speed factor")->check(CLI::PositiveNumber)->needs(replay);
+  app.add_option("--loop", o.loops, "replay the recording N times (each pass re-initializes)")
+      ->check(CLI::Range(1, 100000))->needs(replay);
   app.add_flag("--fast", fast, "replay as fast as the estimator runs")->needs(replay)->excludes(speed);
   auto* record = app.add_option("--record", o.record_dir, "record the raw sensor streams to DIR")->excludes(replay);
   (void)record;

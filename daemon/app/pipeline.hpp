@@ -1,21 +1,24 @@
 #pragma once
-// The daemon's data path between the driver threads and the outputs:
-//   SensorQueues   one SPSC queue per driver (IMU samples, LiDAR sweeps) plus a wake ticket
-//                  the drivers bump after each push (a futex wake; never blocks a driver).
-//   EstimatorLoop  the estimator thread: drains the queues in timestamp order, feeds the
-//                  Estimator, and publishes an IMU-rate pose (the latest estimate propagated
-//                  with the newest IMU sample) through the lock-free PoseChannel after every
-//                  IMU sample, so outputs never wait for an update and never delay it.
-// LiDAR sweeps are held until the IMU covers their stamp (the estimator needs the motion over
-// the sweep); until the Estimator facade accepts sweeps (issue 5) they are then counted as
-// "not used".
-#include <algorithm>
-#include <array>
+// The daemon's data path between the driver threads and the outputs (the threaded form of
+// licd::pipeline, the stages lic-replay runs in one thread):
+//   SensorQueues   one SPSC queue per producer: IMU samples, LiDAR sweeps, camera images (driver
+//                  -> camera thread), feature frames (camera thread -> estimator). Every item
+//                  carries an arrival order (one counter over all producers) and the instant it
+//                  entered the daemon. Producers bump a wake ticket after each push (a futex
+//                  wake; never blocks a driver).
+//   EstimatorLoop  the estimator thread: takes the queued items in arrival order (the head
+//                  with the smallest order first; an empty queue is not waited for), feeds the
+//                  Estimator (which itself holds sweeps and frames until the IMU covers them),
+//                  and publishes an IMU-rate pose after every IMU sample through the lock-free
+//                  PoseChannel, so outputs never wait for an update and never delay it.
+// Re-initialization: when the IMU stream has a gap longer than status.sensor_timeout_s (the
+// IMU was lost: nothing propagates across it) or the pose is not finite, the loop starts a new
+// Estimator and bumps the records' reset_counter; the status is initializing until it has
+// initialized again.
 #include <atomic>
-#include <cmath>
 #include <cstdint>
-#include <deque>
 #include <fstream>
+#include <memory>
 #include <optional>
 #include <string>
 #include <thread>
@@ -23,6 +26,8 @@
 #include "licd/core/estimator/estimator.hpp"
 #include "licd/core/measurements.hpp"
 #include "licd/daemon/daemon_config.hpp"
+#include "licd/daemon/latency_histogram.hpp"
+#include "licd/daemon/log.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/sensor_health.hpp"
 #include "licd/daemon/sensor_queue.hpp"
@@ -31,24 +36,48 @@
 
 namespace licd::daemon {
 
-class SensorQueues {
+template <typename T>
+struct Queued {
+  T value{};
+  std::uint64_t order = 0;     // arrival order over all producers
+  std::int64_t ingest_ns = 0;  // CLOCK_MONOTONIC when it entered the daemon
+};
+
+// A futex ticket: producers wake(), the consumer waits for a change.
+class WakeTicket {
  public:
-  explicit SensorQueues(const DaemonConfig& config)
-      : imu(config.imu.queue), lidar(config.lidar.queue) {}
-
-  SensorQueue<ImuSample> imu;
-  SensorQueue<LidarSweep> lidar;
-
-  // Producers call this after a push; the estimator thread waits on it.
   void wake() {
     ticket_.fetch_add(1, std::memory_order_release);
-    ticket_.notify_one();
+    ticket_.notify_all();
   }
   std::uint32_t ticket() const { return ticket_.load(std::memory_order_acquire); }
   void wait(std::uint32_t seen) const { ticket_.wait(seen, std::memory_order_acquire); }
 
  private:
   std::atomic<std::uint32_t> ticket_{0};
+};
+
+class SensorQueues {
+ public:
+  explicit SensorQueues(const DaemonConfig& config)
+      : imu(config.imu.queue), lidar(config.lidar.queue), images(config.camera.queue), features(config.camera.queue) {}
+
+  SensorQueue<Queued<ImuSample>> imu;
+  SensorQueue<Queued<LidarSweep>> lidar;
+  SensorQueue<Queued<CameraFrame>> images;                // camera driver -> camera thread
+  SensorQueue<Queued<estimator::FeatureFrame>> features;  // camera thread -> estimator
+  std::atomic<std::uint64_t> images_done{0};              // images the camera thread finished
+  WakeTicket estimator_wake, camera_wake;
+
+  // Tags a measurement with the next arrival order and the current time.
+  template <typename T>
+  Queued<T> tag(T value, std::int64_t ingest_ns = monotonic_now_ns()) {
+    return {std::move(value), order_.fetch_add(1, std::memory_order_relaxed), ingest_ns};
+  }
+  void wake() { estimator_wake.wake(); }
+
+ private:
+  std::atomic<std::uint64_t> order_{0};
 };
 
 // Fill level of a queue from its counters (any thread; approximate while both sides run).
@@ -58,51 +87,22 @@ std::uint64_t queue_fill(const SensorQueue<T>& q) {
   return c.pushed - c.popped;
 }
 
-// Latency from an IMU sample's arrival (driver read time) to its pose entering the PoseChannel,
-// in 10 us buckets up to 10 ms (the last bucket collects the rest). Lock free; any reader.
-class LatencyHistogram {
- public:
-  static constexpr std::int64_t kBucketNs = 10'000;
-  static constexpr std::size_t kBuckets = 1001;
-  void add(std::int64_t ns) {
-    const auto b = static_cast<std::size_t>(std::clamp<std::int64_t>(ns / kBucketNs, 0, kBuckets - 1));
-    buckets_[b].fetch_add(1, std::memory_order_relaxed);
-    count_.fetch_add(1, std::memory_order_relaxed);
-  }
-  std::uint64_t count() const { return count_.load(std::memory_order_relaxed); }
-  // Upper edge of the bucket holding quantile q, in microseconds; -1 when empty.
-  double quantile_us(double q) const {
-    const std::uint64_t n = count();
-    if (n == 0) return -1;
-    const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(n)));
-    std::uint64_t seen = 0;
-    for (std::size_t b = 0; b < kBuckets; ++b) {
-      seen += buckets_[b].load(std::memory_order_relaxed);
-      if (seen >= rank) return static_cast<double>((b + 1) * kBucketNs) / 1e3;
-    }
-    return static_cast<double>(kBuckets * kBucketNs) / 1e3;
-  }
-
- private:
-  std::array<std::atomic<std::uint64_t>, kBuckets> buckets_{};
-  std::atomic<std::uint64_t> count_{0};
-};
-
 struct EstimatorLoopCounters {
-  std::atomic<std::uint64_t> imu_fed{0};
-  std::atomic<std::uint64_t> updates{0};
+  std::atomic<std::uint64_t> imu_fed{0}, sweeps_fed{0}, frames_fed{0};
+  std::atomic<std::uint64_t> updates{0}, lidar_updates{0}, camera_updates{0};
   std::atomic<std::uint64_t> poses_published{0};
-  std::atomic<std::uint64_t> lidar_sweeps_not_used{0};  // until the facade takes sweeps
-  std::atomic<std::uint64_t> last_update_us{0};         // duration of the latest feed with an update
+  std::atomic<std::uint64_t> resets{0};          // re-initializations (reset_counter bumps)
+  std::atomic<std::uint64_t> last_update_us{0};  // duration of the latest feed with an update
   std::atomic<std::uint64_t> max_update_us{0};
-  LatencyHistogram imu_to_pose;  // live samples only (a replay's arrival times are the recording's)
+  LatencyHistogram imu_to_pose;  // IMU sample entering the daemon -> its pose in the PoseChannel
 };
 
 class EstimatorLoop {
  public:
+  // estimator_config: the estimator's options with the daemon's sensor switches applied.
   // trajectory_out: optional TUM file of the filter updates (same lines as lic-replay).
-  EstimatorLoop(const DaemonConfig& config, SensorQueues& queues, PoseChannel& channel,
-                SensorHealth& health, Heartbeat& heartbeat, const std::string& trajectory_out);
+  EstimatorLoop(const DaemonConfig& config, estimator::EstimatorConfig estimator_config, SensorQueues& queues,
+                PoseChannel& channel, SensorHealth& health, Heartbeat& heartbeat, const std::string& trajectory_out);
   ~EstimatorLoop();  // stops and joins
   EstimatorLoop(const EstimatorLoop&) = delete;
   EstimatorLoop& operator=(const EstimatorLoop&) = delete;
@@ -113,30 +113,35 @@ class EstimatorLoop {
   void register_status(StatusBoard& board);
   const EstimatorLoopCounters& counters() const { return counters_; }
   bool initialized() const { return initialized_.load(std::memory_order_acquire); }
-  std::string realtime_error() const { return realtime_error_; }
 
  private:
   void run();
-  bool step();  // one pass over the queues; false when nothing was there
-  void feed_imu(const ImuSample& s);
-  void release_covered_sweeps();
-  void publish(const estimator::PoseEstimate& pose, const ImuSample& s);
-  void record_updates(const estimator::FeedResult& r, std::int64_t t0_ns);
+  bool step();  // feeds what the queues hold, in arrival order; false when nothing was there
+  bool feed_next();
+  void feed_imu(const Queued<ImuSample>& s);
+  void reinitialize();
+  void publish(const estimator::PoseEstimate& pose, const Queued<ImuSample>& s);
+  void record(const estimator::FeedResult& r, std::int64_t t0_ns);
 
   const DaemonConfig& config_;
+  estimator::EstimatorConfig estimator_config_;
   SensorQueues& queues_;
   PoseChannel& channel_;
   SensorHealth& health_;
   Heartbeat& heartbeat_;
-  estimator::Estimator estimator_;
+  std::unique_ptr<estimator::Estimator> estimator_;
   std::ofstream trajectory_;
-  std::deque<LidarSweep> pending_sweeps_;
-  std::int64_t newest_imu_ns_ = INT64_MIN;
+  // Queue heads taken but not yet fed (the merge by arrival order looks at all three).
+  std::optional<Queued<ImuSample>> imu_head_;
+  std::optional<Queued<LidarSweep>> sweep_head_;
+  std::optional<Queued<estimator::FeatureFrame>> frame_head_;
+  std::int64_t last_imu_ns_ = INT64_MIN;  // host stamp of the last IMU sample fed
   std::uint32_t sequence_ = 0;
   std::uint8_t enabled_mask_ = 0;
+  std::uint8_t contributed_ = 0;  // sensors with an update since the last record
+  std::uint8_t reset_counter_ = 0;
   EstimatorLoopCounters counters_;
   std::atomic<bool> stop_{false}, drain_{true}, initialized_{false};
-  std::string realtime_error_;
   std::thread thread_;
 };
 

@@ -61,6 +61,8 @@ void read_sensors(MapReader m, DaemonConfig& c) {
   c.camera.width = static_cast<int>(camera.integer("width", 16, 8192, c.camera.width));
   c.camera.height = static_cast<int>(camera.integer("height", 16, 8192, c.camera.height));
   c.camera.fps = camera.number("fps", 1, 500, c.camera.fps);
+  c.camera.calibration = camera.string("calibration", c.camera.calibration);
+  c.camera.name = camera.string("name", c.camera.name);
   c.camera.queue = read_queue(camera.child("queue"), c.camera.queue);
 }
 

@@ -192,6 +192,7 @@ void OutputThreads::pose_loop() {
     if (skipped < 0x80000000u) coalesced_.fetch_add(skipped, std::memory_order_relaxed);
     last_sequence = pose->sequence;
     outputs_.publish(*pose, monotonic_now_ns());
+    if (pose->ingest_ns > 0) ingest_to_send_.add(monotonic_now_ns() - pose->ingest_ns);
     published_.fetch_add(1, std::memory_order_relaxed);
   }
 }
@@ -209,6 +210,11 @@ void OutputThreads::can_loop() {
 void OutputThreads::register_status(StatusBoard& board) {
   board.add_counter("outputs", "published", &published_);
   board.add_counter("outputs", "coalesced", &coalesced_);
+  const LatencyHistogram* h = &ingest_to_send_;
+  board.add_number("latency.imu_to_send", "samples", [h] { return static_cast<double>(h->count()); });
+  board.add_number("latency.imu_to_send", "p50_us", [h] { return h->quantile_us(0.5); });
+  board.add_number("latency.imu_to_send", "p99_us", [h] { return h->quantile_us(0.99); });
+  board.add_number("latency.imu_to_send", "max_us", [h] { return h->max_us(); });
 }
 
 }  // namespace licd::daemon

@@ -27,6 +27,8 @@ struct Options {
   std::string group;
   std::uint64_t count = 0;  // 0 = forever
   double timeout_s = 0;     // 0 = forever
+  double idle_s = 0;        // 0 = forever; else exit after this much silence once poses came
+  std::uint64_t every = 1;  // print every Nth valid pose
   bool quiet = false;
   bool strict = false;
 };
@@ -69,6 +71,8 @@ int main(int argc, char** argv) {
   app.add_option("-g,--group", o.group, "multicast group to join");
   app.add_option("-n,--count", o.count, "exit after this many valid poses");
   app.add_option("-t,--timeout", o.timeout_s, "give up after this many seconds");
+  app.add_option("--idle", o.idle_s, "exit after this many seconds without a datagram (once poses arrived)");
+  app.add_option("--every", o.every, "print only every Nth valid pose (progress)")->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", o.quiet, "print only the summary");
   app.add_flag("--strict", o.strict, "fail when sequence numbers were lost");
   CLI11_PARSE(app, argc, argv);
@@ -89,8 +93,12 @@ int main(int argc, char** argv) {
         if (left.count() <= 0) break;
         wait_ms = static_cast<int>(left.count());
       }
+      const bool idle_watch = o.idle_s > 0 && checker.stats().received > 0;
+      if (idle_watch && (wait_ms < 0 || wait_ms > static_cast<int>(o.idle_s * 1e3))) wait_ms = static_cast<int>(o.idle_s * 1e3);
       pollfd pfd{socket.native_handle(), POLLIN, 0};
-      if (::poll(&pfd, 1, wait_ms) <= 0) continue;
+      const int ready = ::poll(&pfd, 1, wait_ms);
+      if (ready == 0 && idle_watch) break;  // the stream ended
+      if (ready <= 0) continue;
       udp::endpoint from;
       const std::size_t n = socket.receive_from(asio::buffer(buffer), from);
       const std::span<const std::uint8_t> bytes(buffer.data(), n);
@@ -101,7 +109,7 @@ int main(int argc, char** argv) {
         continue;
       }
       if (pose.gap > 0) std::fprintf(stderr, "lic-subscribe: %u poses lost before seq %u\n", pose.gap, pose.sequence);
-      if (!o.quiet) print_pose(pose, bytes);
+      if (!o.quiet && checker.stats().valid % o.every == 0) print_pose(pose, bytes);
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "lic-subscribe: %s\n", e.what());

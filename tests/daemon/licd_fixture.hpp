@@ -28,12 +28,14 @@ namespace licd::test {
 namespace fs = std::filesystem;
 
 // IMU-only recording at rate_hz: still, then shaken from shake_from_s on (so the static
-// initializer starts), with an optional silent interval [gap_from_s, gap_to_s).
+// initializer starts), with an optional silent interval [gap_from_s, gap_to_s), still again
+// for rest_after_gap_s after it (so that a re-initialization can start as well).
 struct ImuRecordingSpec {
   double rate_hz = 200.0;
   double duration_s = 6.0;
   double shake_from_s = 3.0;
   double gap_from_s = -1, gap_to_s = -1;
+  double rest_after_gap_s = 0;
 };
 
 inline void write_imu_recording(const fs::path& dir, const ImuRecordingSpec& spec) {
@@ -54,7 +56,8 @@ inline void write_imu_recording(const fs::path& dir, const ImuRecordingSpec& spe
     xsens::MtData2Packet p;
     p.packet_counter = static_cast<std::uint16_t>(k);
     p.sample_time_fine = static_cast<std::uint32_t>(k * 10000.0 / spec.rate_hz);  // 10 kHz ticks
-    const double shake = t > spec.shake_from_s ? 1.5 * std::sin(12.0 * t) : 0.0;
+    const bool resting = t >= spec.gap_to_s && t < spec.gap_to_s + spec.rest_after_gap_s;
+    const double shake = t > spec.shake_from_s && !resting ? 1.5 * std::sin(12.0 * t) : 0.0;
     p.acceleration = std::array<double, 3>{shake + n(rng), n(rng), 9.81 + n(rng)};
     p.rate_of_turn = std::array<double, 3>{0.002 + n(rng) * 0.1, n(rng) * 0.1, 0.3 * shake};
     imu.write(m.start_monotonic_ns + static_cast<std::int64_t>(t * 1e9) + 300'000, xsens::encode_mtdata2_frame(p));

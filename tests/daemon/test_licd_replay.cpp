@@ -4,6 +4,7 @@
 // bad configuration, and flags a silent IMU lost within the timeout, then alive again.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <optional>
 #include <regex>
@@ -44,6 +45,17 @@ std::vector<licd::estimator::PoseEstimate> reference_updates(const fs::path& rec
     });
   }
   return out;
+}
+
+// config/estimator/simulation.yaml with the LiDAR on (an estimator-only file: its switches are
+// the daemon's).
+void write_lidar_config(const fs::path& file) {
+  std::string text = read_file(kSimConfig);
+  const std::string off = "  enabled: false                   # LiDAR subsystem";
+  const auto at = text.find(off);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, off.size(), "  enabled: true  #");
+  std::ofstream(file) << text;
 }
 
 TEST(LicdReplay, StreamsImuRatePosesToAUdpSubscriber) {
@@ -107,9 +119,9 @@ TEST(LicdReplay, FastReplayGivesTheSingleThreadedTrajectory) {
   fs::remove_all(dir);
 }
 
-// A recording with VLP-16 packets: the replay decodes them into sweeps, queues them and, until
-// the estimator takes sweeps (issue 5), counts every one as not used; the IMU path is unchanged.
-TEST(LicdReplay, LidarSweepsAreQueuedAndCountedUntilTheEstimatorTakesThem) {
+// A recording with VLP-16 packets: the replay decodes them into sweeps and the estimator loop
+// feeds every one to the estimator (the IMU path is unchanged).
+TEST(LicdReplay, LidarSweepsReachTheEstimator) {
   const fs::path dir = fresh_dir("licd_replay_lidar");
   write_imu_recording(dir / "rec", {200.0, 4.0, 2.0});
   licd::recording::Manifest m = licd::recording::read_manifest(dir / "rec" / "recording.yaml");
@@ -124,17 +136,111 @@ TEST(LicdReplay, LidarSweepsAreQueuedAndCountedUntilTheEstimatorTakesThem) {
       lidar.write(t_ns, src, dst, licd::vlp16::test::encode(packets[k]));
     }
   }
-  ASSERT_EQ(run_licd("--config " + kSimConfig + " --replay " + (dir / "rec").string() + " --fast --status-socket " +
-                         (dir / "status.sock").string(),
+  write_lidar_config(dir / "lidar.yaml");
+  ASSERT_EQ(run_licd("--config " + (dir / "lidar.yaml").string() + " --replay " + (dir / "rec").string() +
+                         " --fast --status-socket " + (dir / "status.sock").string(),
                      dir / "err.txt"),
             0)
       << read_file(dir / "err.txt");
   const std::string err = read_file(dir / "err.txt");
   std::smatch match;
-  ASSERT_TRUE(std::regex_search(err, match, std::regex("(\\d+) IMU samples.* (\\d+) LiDAR sweeps not used"))) << err;
+  ASSERT_TRUE(std::regex_search(err, match, std::regex("(\\d+) IMU samples, (\\d+) LiDAR sweeps"))) << err;
   EXPECT_EQ(std::stoull(match[1]), 800u);
   EXPECT_GE(std::stoull(match[2]), 19u);  // 20 revolutions: the first partial one is not delivered
   EXPECT_LE(std::stoull(match[2]), 20u);
+  fs::remove_all(dir);
+}
+
+// A replay at real time whose VLP-16 stream stops for 1.5 s: the records say degraded from
+// status.sensor_timeout_s (0.5 s) after the last packet on, and tracking again once packets
+// return, without a restart (the same StreamHealth watches the camera).
+TEST(LicdReplay, SilentLidarDegradesTheStatusUntilItReturns) {
+  const fs::path dir = fresh_dir("licd_replay_lidar_gap");
+  ImuRecordingSpec spec;
+  spec.duration_s = 9.0;
+  write_imu_recording(dir / "rec", spec);
+  licd::recording::Manifest m = licd::recording::read_manifest(dir / "rec" / "recording.yaml");
+  m.lidar = licd::recording::LidarStream{};
+  licd::recording::write_manifest(dir / "rec" / "recording.yaml", m);
+  const std::int64_t t0_ns = m.start_monotonic_ns + 1'000'000'000;
+  const std::int64_t gap_from_ns = m.start_monotonic_ns + 5'000'000'000, gap_to_ns = gap_from_ns + 1'500'000'000;
+  {
+    licd::recording::UdpPcapWriter lidar(dir / "rec" / "lidar.pcap");
+    const auto packets = licd::vlp16::test::spin(754 * 8, 10.0);
+    licd::recording::Endpoint src{{192, 168, 1, 201}, 2368}, dst{{192, 168, 1, 77}, 2368};
+    for (std::size_t k = 0; k < packets.size(); ++k) {
+      const auto t_ns = t0_ns + static_cast<std::int64_t>(k) * 1'326'000;
+      if (t_ns >= gap_from_ns && t_ns < gap_to_ns) continue;
+      lidar.write(t_ns, src, dst, licd::vlp16::test::encode(packets[k]));
+    }
+  }
+  write_lidar_config(dir / "lidar.yaml");
+  PoseReceiver rx;
+  const int rc = run_licd("--config " + (dir / "lidar.yaml").string() + " --replay " + (dir / "rec").string() +
+                              " --speed 1 --udp-out 127.0.0.1:" + std::to_string(rx.port()) +
+                              " --status-socket " + (dir / "status.sock").string(),
+                          dir / "err.txt");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  rx.finish();
+  ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
+  std::size_t tracking_before = 0, degraded_in_gap = 0, in_gap = 0, tracking_after = 0, after = 0;
+  for (const auto& p : rx.poses()) {
+    if (p.status == licd::daemon::TrackingStatus::kInitializing) continue;
+    const std::int64_t t = p.monotonic_ns;
+    if (t < gap_from_ns) {
+      tracking_before += p.status == licd::daemon::TrackingStatus::kTracking;
+    } else if (t >= gap_from_ns + 700'000'000 && t < gap_to_ns) {  // timeout + scheduling slack
+      ++in_gap;
+      degraded_in_gap += p.status == licd::daemon::TrackingStatus::kDegraded;
+    } else if (t >= gap_to_ns + 200'000'000) {
+      ++after;
+      tracking_after += p.status == licd::daemon::TrackingStatus::kTracking;
+    }
+  }
+  EXPECT_GT(tracking_before, 100u);
+  ASSERT_GT(in_gap, 50u);
+  EXPECT_EQ(degraded_in_gap, in_gap);
+  ASSERT_GT(after, 100u);
+  EXPECT_EQ(tracking_after, after);
+  fs::remove_all(dir);
+}
+
+// The IMU falls silent for longer than status.sensor_timeout_s: the daemon starts a new filter,
+// bumps reset_counter in the records (MAVLink, CAN and the datagram carry it) and tracks again
+// once the new filter has initialized.
+TEST(LicdReplay, AnImuGapReinitializesAndBumpsTheResetCounter) {
+  const fs::path dir = fresh_dir("licd_replay_reset");
+  ImuRecordingSpec spec;
+  spec.duration_s = 12.0;
+  spec.gap_from_s = 5.0;
+  spec.gap_to_s = 6.0;
+  spec.rest_after_gap_s = 3.0;
+  write_imu_recording(dir / "rec", spec);
+  PoseReceiver rx;
+  const int rc = run_licd("--config " + kSimConfig + " --replay " + (dir / "rec").string() +
+                              " --speed 4 --udp-out 127.0.0.1:" + std::to_string(rx.port()) +
+                              " --status-socket " + (dir / "status.sock").string(),
+                          dir / "err.txt");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  rx.finish();
+  ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
+  EXPECT_NE(read_file(dir / "err.txt").find("1 re-initializations"), std::string::npos) << read_file(dir / "err.txt");
+  const auto& poses = rx.poses();
+  ASSERT_FALSE(poses.empty());
+  const std::int64_t gap_end_ns = 1'000'000'000 + 6'000'000'000LL;  // the recording's clock
+  std::size_t before = 0, after = 0;
+  for (const auto& p : poses) {
+    if (p.monotonic_ns < gap_end_ns - 1'000'000'000) {
+      EXPECT_EQ(p.reset_counter, 0u);
+      ++before;
+    } else if (p.monotonic_ns >= gap_end_ns) {
+      EXPECT_EQ(p.reset_counter, 1u);
+      ++after;
+    }
+  }
+  EXPECT_GT(before, 100u);  // tracking from ~3 s to the gap at 5 s
+  EXPECT_GT(after, 100u);   // and again after the re-initialization
+  EXPECT_EQ(poses.back().status, licd::daemon::TrackingStatus::kTracking);
   fs::remove_all(dir);
 }
 
@@ -162,6 +268,50 @@ TEST(LicdReplay, SameTrajectoryAsLicReplay) {
   }
   fs::remove_all(dir);
 }
+
+#ifdef LICD_SIM_EXE
+// All three sensors: a short lic-sim recording (IMU, VLP-16, camera) replayed --fast through the
+// daemon's threads (camera tracker thread, queues merged in arrival order) gives lic-replay's
+// trajectory; the estimator.yaml lic-sim writes is the --config of both.
+TEST(LicdReplay, AllSensorsSameTrajectoryAsLicReplay) {
+  const fs::path dir = fresh_dir("licd_replay_all_sensors");
+  const std::string rec = (dir / "rec").string();
+  const std::string sim = std::string(LICD_SIM_EXE) + " --out " + rec + " --world room --duration 12 --seed 2 >" +
+                          (dir / "sim.txt").string() + " 2>&1";
+  ASSERT_EQ(std::system(sim.c_str()), 0) << read_file(dir / "sim.txt");
+  const std::string config = rec + "/estimator.yaml";
+  ASSERT_EQ(run_licd("--config " + config + " --replay " + rec + " --fast --trajectory-out " +
+                         (dir / "licd.txt").string() + " --status-socket " + (dir / "status.sock").string(),
+                     dir / "err.txt"),
+            0)
+      << read_file(dir / "err.txt");
+  const std::string err = read_file(dir / "err.txt");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(err, m, std::regex("(\\d+) LiDAR sweeps, (\\d+) camera frames fed; (\\d+) updates "
+                                                   "\\((\\d+) LiDAR, (\\d+) camera\\)"))) << err;
+  EXPECT_GT(std::stoull(m[1]), 50u);   // 12 s at lic-sim's 420 rpm (7 Hz)
+  EXPECT_GT(std::stoull(m[2]), 100u);
+  EXPECT_GT(std::stoull(m[4]), 0u);    // both sensors updated the filter
+  EXPECT_GT(std::stoull(m[5]), 0u);
+  const std::string cmd = std::string(LICD_REPLAY_EXE) + " --config " + config + " --recording " + rec +
+                          " --sensors imu,camera,lidar --trajectory-out " + (dir / "lic_replay.txt").string() +
+                          " 2>/dev/null";
+  ASSERT_EQ(std::system(cmd.c_str()), 0);
+  const auto a = licd::tools::read_tum(dir / "licd.txt");
+  const auto b = licd::tools::read_tum(dir / "lic_replay.txt");
+  ASSERT_GT(b.poses.size(), 100u);
+  ASSERT_EQ(a.poses.size(), b.poses.size());
+  double max_dp = 0, max_dq = 0;
+  for (std::size_t i = 0; i < a.poses.size(); ++i) {
+    EXPECT_NEAR(a.poses[i].t, b.poses[i].t, 1e-6);
+    max_dp = std::max(max_dp, (a.poses[i].p_IinG - b.poses[i].p_IinG).norm());
+    max_dq = std::max(max_dq, a.poses[i].q_ItoG.angularDistance(b.poses[i].q_ItoG));
+  }
+  EXPECT_LT(max_dp, 1e-6);
+  EXPECT_LT(max_dq, 1e-6);
+  fs::remove_all(dir);
+}
+#endif
 #endif
 
 TEST(LicdConfig, ErrorsNameTheKey) {

@@ -133,6 +133,9 @@ TEST(LatestPose, ReadersSeeOnlyWholeRecords) {
       last = r->sequence;
     }
   };
+  // On a loaded machine the writer may start late: read only once it writes (else every read
+  // would see nothing and check nothing).
+  while (latest.version() == 0) std::this_thread::yield();
   std::uint64_t torn_a = 0, torn_b = 0;
   std::thread a(reader, 100000, std::ref(torn_a));
   reader(100000, torn_b);

@@ -37,3 +37,10 @@ add_executable(bench_lidar bench_lidar.cpp)
 target_link_libraries(bench_lidar PRIVATE licd::core benchmark::benchmark)
 target_include_directories(bench_lidar PRIVATE ${PROJECT_SOURCE_DIR}/tests/lidar)
 licd_set_warnings(bench_lidar)
+
+# licd end to end under full load (a recording replayed in real time): latency, CPU, RSS.
+add_executable(bench_daemon_load bench_daemon_load.cpp)
+target_link_libraries(bench_daemon_load PRIVATE benchmark::benchmark)
+target_compile_definitions(bench_daemon_load PRIVATE LICD_EXE="$<TARGET_FILE:licd>")
+add_dependencies(bench_daemon_load licd)
+licd_set_warnings(bench_daemon_load)

@@ -7,40 +7,24 @@
 //              [--timing]
 #include <algorithm>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <memory>
-#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
-#include "licd/core/camera_model.hpp"
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
-#include "licd/drivers/camera/kalibr.hpp"
-#include "licd/drivers/common/clock_translator.hpp"
-#include "licd/drivers/recording/recording_reader.hpp"
-#include "licd/drivers/xsens/stream_decoder.hpp"
 #include "licd/eval/calibration.hpp"
 #include "licd/eval/nees.hpp"
 #include "licd/tools/trajectory_io.hpp"
-#include "licd/vision/klt_tracker.hpp"
-#include "lidar_input.hpp"
+#include "licd/pipeline/recording_pipeline.hpp"
+#include "lidar_summary.hpp"
 
 namespace {
-
-// The intrinsics of camera `name` in a Kalibr camchain (the recording names the file).
-licd::CameraIntrinsics camera_intrinsics(const std::filesystem::path& camchain, const std::string& name) {
-  for (const auto& cam : licd::camera::load_kalibr_camchain(camchain)) {
-    if (cam.name == name) return cam.intrinsics;
-  }
-  throw std::runtime_error(camchain.string() + ": no camera '" + name + "'");
-}
 
 using licd::estimator::Diagnostic;
 using licd::estimator::Estimator;
@@ -106,20 +90,11 @@ void write_updates(const FeedResult& r, const Estimator& est, Outputs& out) {
   }
 }
 
-// Thread CPU time (s): the per-frame cost on one core, independent of other load.
-double cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
-
 // Per-stage CPU times of the camera path (--timing). A frame's filter update runs in whichever
 // feed call releases it (feed_camera, or the feed_imu that brings IMU data past the frame), so
 // update times are those of the calls that returned a visual update, paired in order with the
 // tracking times.
-struct StageTimes {
-  std::vector<double> track, update;
-};
+using licd::pipeline::StageTimes;
 
 double median_ms(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -178,79 +153,27 @@ int main(int argc, char** argv) {
       std::cerr << "lic-replay: warning: lidar.enabled is false in " << config_path << "; LiDAR ignored\n";
     }
 
-    licd::recording::RecordingReader reader(recording_dir);
-    std::unique_ptr<licd::vision::KltTracker> tracker;
-    if (config.camera.enabled) {
-      if (reader.manifest().cameras.empty()) throw std::runtime_error("the recording has no camera");
-      const auto& cam = reader.manifest().cameras.front();
-      if (cam.calibration.empty()) throw std::runtime_error("camera " + cam.name + " has no calibration file");
-      const licd::CameraIntrinsics intr =
-          camera_intrinsics(std::filesystem::path(recording_dir) / cam.calibration, cam.name);
-      config.camera.focal_length_px = 0.5 * (intr.fx + intr.fy);
-      licd::vision::set_vision_threads(1);  // one core, deterministic
-      tracker = std::make_unique<licd::vision::KltTracker>(licd::CameraModel(intr));
-    }
-
+    // recording -> decoders, KLT front end -> estimator (licd::pipeline); one line per update.
+    licd::pipeline::RecordingPipeline pipeline(config, recording_dir);
+    const Estimator& est = pipeline.estimator();
     Outputs out;
     out.trajectory.open(trajectory_out);
     if (!out.trajectory) throw std::runtime_error("cannot write " + trajectory_out);
     if (!covariance_out.empty()) out.covariance.open(covariance_out);
     if (!calibration_out.empty()) out.calibration.open(calibration_out);
-
     out.camera = config.camera.enabled;
     out.lidar = config.lidar.enabled;
-    Estimator est(config);
-    StageTimes times;
-    std::unique_ptr<licd::replay::LidarInput> lidar;
-    if (config.lidar.enabled) {
-      if (!reader.manifest().lidar) throw std::runtime_error("the recording has no lidar");
-      lidar = std::make_unique<licd::replay::LidarInput>(
-          *reader.manifest().lidar, [&](const licd::LidarSweep& sw) { write_updates(est.feed_lidar(sw), est, out); });
-    }
-    licd::ClockTranslator imu_clock;
-    licd::xsens::XsensStreamDecoder imu_decoder(
-        [&imu_clock](std::int64_t sensor_ns, std::int64_t arrival_ns) {
-          return imu_clock.observe(sensor_ns, arrival_ns);
-        });
-    licd::FeatureDatabase tracks;
-    std::uint64_t frames_rejected = 0;
-    while (auto ev = reader.next()) {
-      if (ev->kind == licd::recording::Event::ImuSerial) {
-        imu_decoder.push(ev->bytes, ev->arrival_ns,
-                         [&](const licd::xsens::MtData2Packet&, const std::optional<licd::ImuSample>& s) {
-                           if (!s) return;
-                           const double t0 = cpu_seconds();
-                           const FeedResult r = est.feed_imu(*s);
-                           if (!r.visual.empty()) times.update.push_back(cpu_seconds() - t0);
-                           write_updates(r, est, out);
-                         });
-      } else if (ev->kind == licd::recording::Event::LidarUdp && lidar) {
-        lidar->push(*ev);
-      } else if (ev->kind == licd::recording::Event::CameraImage && tracker) {
-        const double t0 = cpu_seconds();
-        const auto fr = tracker->track(ev->frame, tracks);
-        const double t1 = cpu_seconds();
-        if (!fr.ok()) {
-          ++frames_rejected;
-          continue;
-        }
-        licd::estimator::FeatureFrame frame;
-        frame.t_cam = ev->frame.stamp.seconds();
-        for (const auto& f : fr.features) frame.features.emplace_back(f.id, f.uv_norm);
-        const FeedResult r = est.feed_camera(frame);
-        if (est.initialized()) times.track.push_back(t1 - t0);
-        if (!r.visual.empty()) times.update.push_back(cpu_seconds() - t1);
-        write_updates(r, est, out);
-        tracks.remove_measurements_older_than(frame.t_cam - 1.0);  // the tracker's copy
-      }
-    }
-    if (lidar) {
-      lidar->finish();
+
+    // One line per update to each requested file.
+    pipeline.run([&](const FeedResult& r) { write_updates(r, est, out); });
+
+    if (const licd::pipeline::LidarInput* lidar = pipeline.lidar()) {
       std::fprintf(stderr, "lic-replay: %llu lidar sweeps, %llu lidar packets rejected\n",
                    static_cast<unsigned long long>(lidar->sweeps()),
                    static_cast<unsigned long long>(lidar->packets_rejected()));
       out.lidar_summary.print(stderr);
     }
+    const std::uint64_t frames_rejected = pipeline.frames_rejected();
     std::fprintf(stderr, "lic-replay: %llu updates, %llu camera frames rejected by the tracker\n",
                  static_cast<unsigned long long>(out.updates),
                  static_cast<unsigned long long>(frames_rejected));
@@ -259,7 +182,7 @@ int main(int argc, char** argv) {
                  "  slam: %d inserted, %d updates used, %d failed chi2\n",
                  v.msckf.candidates, v.msckf.used, v.msckf.rejected_triangulation, v.msckf.rejected_chi2,
                  v.slam_inserted, v.slam.used, v.slam.rejected_chi2);
-    if (timing) print_timing(times);
+    if (timing) print_timing(pipeline.times());
     for (int d = 0; d < static_cast<int>(Diagnostic::kCount); ++d) {
       const auto n = est.diagnostic_count(static_cast<Diagnostic>(d));
       if (n > 0) {

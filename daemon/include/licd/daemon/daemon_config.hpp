@@ -45,6 +45,8 @@ struct CameraConfig {
   int width = 752;
   int height = 480;
   double fps = 20;
+  std::string calibration;     // Kalibr camchain with the intrinsics (required live)
+  std::string name = "cam0";   // the camera's entry in it
   QueueConfig queue{8, DropPolicy::kDropOldest};
 };
 

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "licd/daemon/daemon_config.hpp"
+#include "licd/daemon/latency_histogram.hpp"
 #include "licd/daemon/latest_pose.hpp"
 #include "licd/daemon/mavlink_odometry.hpp"
 #include "licd/daemon/status_board.hpp"
@@ -84,6 +85,8 @@ class OutputThreads {
   std::uint64_t coalesced() const { return coalesced_.load(std::memory_order_relaxed); }
   std::string realtime_error() const;
   void register_status(StatusBoard& board);
+  // From an IMU sample entering the daemon to its pose's datagrams having left (UDP, MAVLink).
+  const LatencyHistogram& ingest_to_send() const { return ingest_to_send_; }
 
  private:
   void pose_loop();
@@ -94,6 +97,7 @@ class OutputThreads {
   ThreadRealtime realtime_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> published_{0}, coalesced_{0};
+  LatencyHistogram ingest_to_send_;
   std::string realtime_error_;  // written by the pose thread before its first pose
   std::atomic<bool> realtime_done_{false};
   std::thread pose_thread_, can_thread_;

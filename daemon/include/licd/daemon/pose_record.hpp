@@ -46,7 +46,10 @@ struct PoseRecord {
   std::array<double, 9> cov_v_IinG{std::numeric_limits<double>::quiet_NaN()};
   TrackingStatus status = TrackingStatus::kInitializing;
   std::uint8_t sensors = 0;        // SensorBit mask
-  std::uint8_t reset_counter = 0;  // bumped by the estimator loop at every (re-)initialization
+  std::uint8_t reset_counter = 0;  // bumped by the estimator loop at every re-initialization
+  // Not sent: CLOCK_MONOTONIC instant the IMU sample of this pose entered the daemon (driver
+  // read or replay injection), for the daemon's own arrival-to-send latency figure; 0 unknown.
+  std::int64_t ingest_ns = 0;
 };
 static_assert(std::is_trivially_copyable_v<PoseRecord>, "LatestPose copies it word by word");
 

@@ -1,0 +1,57 @@
+#pragma once
+// The single-threaded, deterministic measurement pipeline of lic-replay: a recording ->
+// RecordingDecoder -> (camera) CameraFrontEnd -> Estimator::feed_imu / feed_lidar /
+// feed_camera, in the recording's arrival order. Every FeedResult goes to the caller's sink.
+// licd runs the same stages on threads (daemon/app/pipeline.hpp): same decoders, same front
+// end, same feeding order in --fast replay.
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "licd/core/estimator/config.hpp"
+#include "licd/core/estimator/estimator.hpp"
+#include "licd/drivers/recording/recording_reader.hpp"
+#include "licd/pipeline/camera_front_end.hpp"
+#include "licd/pipeline/recording_decoder.hpp"
+
+namespace licd::pipeline {
+
+// Thread CPU times (s) of the camera path: tracking per frame (once initialized), and the
+// duration of each feed call that returned a visual update.
+struct StageTimes {
+  std::vector<double> track, update;
+};
+double thread_cpu_seconds();
+
+class RecordingPipeline {
+ public:
+  using ResultSink = std::function<void(const estimator::FeedResult&)>;
+  // config.camera / config.lidar enabled: those streams are used (the recording must have
+  // them; throws std::runtime_error otherwise). Sets the camera's focal length from the
+  // recording's calibration.
+  RecordingPipeline(estimator::EstimatorConfig config, const std::filesystem::path& dir);
+  ~RecordingPipeline();
+
+  void run(const ResultSink& sink);  // the whole recording
+
+  const estimator::Estimator& estimator() const { return *estimator_; }
+  const estimator::EstimatorConfig& config() const { return config_; }
+  const StageTimes& times() const { return times_; }
+  std::uint64_t frames_rejected() const { return camera_ ? camera_->rejected() : 0; }
+  const LidarInput* lidar() const { return decoder_->lidar(); }
+
+ private:
+  void on_frame(const CameraFrame& frame);
+
+  estimator::EstimatorConfig config_;
+  recording::RecordingReader reader_;
+  std::unique_ptr<estimator::Estimator> estimator_;
+  std::unique_ptr<CameraFrontEnd> camera_;
+  std::unique_ptr<RecordingDecoder> decoder_;
+  const ResultSink* sink_ = nullptr;  // valid during run()
+  StageTimes times_;
+};
+
+}  // namespace licd::pipeline

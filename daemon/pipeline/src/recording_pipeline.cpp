@@ -1,0 +1,56 @@
+#include "licd/pipeline/recording_pipeline.hpp"
+
+#include <ctime>
+
+#include "licd/vision/klt_tracker.hpp"
+
+namespace licd::pipeline {
+
+double thread_cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, const std::filesystem::path& dir)
+    : config_(std::move(config)), reader_(dir) {
+  if (config_.camera.enabled) {
+    const CameraIntrinsics intrinsics = recording_camera_intrinsics(reader_.manifest(), dir);
+    set_camera_intrinsics(config_, intrinsics);
+    vision::set_vision_threads(1);  // one core, deterministic
+    camera_ = std::make_unique<CameraFrontEnd>(intrinsics);
+  }
+  estimator_ = std::make_unique<estimator::Estimator>(config_);
+  MeasurementSinks sinks;
+  sinks.imu = [this](const ImuSample& s) {
+    const double t0 = thread_cpu_seconds();
+    const estimator::FeedResult r = estimator_->feed_imu(s);
+    if (!r.visual.empty()) times_.update.push_back(thread_cpu_seconds() - t0);
+    (*sink_)(r);
+  };
+  if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { (*sink_)(estimator_->feed_lidar(sweep)); };
+  if (camera_) sinks.camera = [this](const CameraFrame& frame) { on_frame(frame); };
+  decoder_ = std::make_unique<RecordingDecoder>(reader_.manifest(), std::move(sinks));
+}
+
+RecordingPipeline::~RecordingPipeline() = default;
+
+void RecordingPipeline::run(const ResultSink& sink) {
+  sink_ = &sink;
+  while (auto ev = reader_.next()) decoder_->push(*ev);
+  decoder_->finish();
+  sink_ = nullptr;
+}
+
+void RecordingPipeline::on_frame(const CameraFrame& frame) {
+  const double t0 = thread_cpu_seconds();
+  const auto features = camera_->track(frame);
+  const double t1 = thread_cpu_seconds();
+  if (!features) return;
+  const estimator::FeedResult r = estimator_->feed_camera(*features);
+  if (estimator_->initialized()) times_.track.push_back(t1 - t0);
+  if (!r.visual.empty()) times_.update.push_back(thread_cpu_seconds() - t1);
+  (*sink_)(r);
+}
+
+}  // namespace licd::pipeline
