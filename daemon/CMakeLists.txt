@@ -69,7 +69,8 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # licd: the daemon (app/: drivers' threads, estimator loop, modes; main.cpp parses arguments).
-add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/drivers.cpp)
+add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/pose_thread.cpp
+                    app/drivers.cpp)
 target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::pipeline licd::core licd::vlp16 licd::xsens
                                    licd::recording licd::driver_common licd::camera_io licd::vision licd::toolkit
                                    CLI11::CLI11 yaml-cpp)

@@ -14,6 +14,7 @@
 #include "licd/daemon/status_board.hpp"
 #include "licd/daemon/systemd_notify.hpp"
 #include "pipeline.hpp"
+#include "pose_thread.hpp"
 
 namespace licd::daemon {
 
@@ -147,8 +148,10 @@ int run_daemon(const AppOptions& o) {
   StatusBoard board;
   SystemdNotifier notifier;
   try {
-    EstimatorLoop loop(config, estimator_config_for(config, intrinsics), queues, channel, health, heartbeat,
-                       o.trajectory_out);
+    const estimator::EstimatorConfig estimator_config = estimator_config_for(config, intrinsics);
+    SnapshotChannel snapshots;
+    EstimatorLoop loop(config, estimator_config, queues, snapshots, heartbeat, o.trajectory_out);
+    PoseThread poses(config, estimator_config, queues, snapshots, channel, health);
     OutputThreads output_threads(channel, *outputs, config.realtime.outputs);
     std::unique_ptr<recording::Recorder> recorder;
     std::unique_ptr<LiveImu> imu;
@@ -158,14 +161,17 @@ int run_daemon(const AppOptions& o) {
     std::unique_ptr<ReplaySource> replay;
 
     register_queue_status(board, "queues.imu", queues.imu);
+    register_queue_status(board, "queues.imu_poses", queues.imu_poses);
     register_queue_status(board, "queues.lidar", queues.lidar);
     register_queue_status(board, "queues.camera_images", queues.images);
     register_queue_status(board, "queues.camera_features", queues.features);
     register_health(board, health);
     loop.register_status(board);
+    poses.register_status(board);
     outputs->register_status(board);
     output_threads.register_status(board);
     loop.start();
+    poses.start();
     if (config.camera.enabled) {
       tracker = std::make_unique<CameraThread>(config, *intrinsics, queues);
       tracker->register_status(board);
@@ -220,6 +226,7 @@ int run_daemon(const AppOptions& o) {
     replay.reset();
     tracker.reset();
     loop.stop(/*drain=*/true);
+    poses.stop(/*drain=*/true);
     if (recorder) recorder->close();
     const EstimatorLoopCounters& n = loop.counters();
     std::fprintf(stderr, "<6>licd: stopped; %llu IMU samples, %llu LiDAR sweeps, %llu camera frames fed; %llu updates "
@@ -228,7 +235,7 @@ int run_daemon(const AppOptions& o) {
                  static_cast<unsigned long long>(n.frames_fed.load()), static_cast<unsigned long long>(n.updates.load()),
                  static_cast<unsigned long long>(n.lidar_updates.load()),
                  static_cast<unsigned long long>(n.camera_updates.load()), static_cast<unsigned long long>(n.resets.load()),
-                 static_cast<unsigned long long>(n.poses_published.load()),
+                 static_cast<unsigned long long>(poses.poses_published()),
                  static_cast<unsigned long long>(output_threads.coalesced()));
     const LatencyHistogram& lat = output_threads.ingest_to_send();
     std::fprintf(stderr, "<6>licd: latency IMU sample -> pose sent: %llu samples, p50 %.0f us, p99 %.0f us, max %.0f us\n",

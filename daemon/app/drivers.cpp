@@ -70,7 +70,7 @@ LiveImu::LiveImu(const DaemonConfig& config, SensorQueues& queues, SensorHealth&
     source_.run(stop, [this](const xsens::MtData2Packet&, const std::optional<ImuSample>& s) {
       if (!s) return;
       health_.seen(monotonic_now_ns());
-      queues_.imu.push(queues_.tag(*s, s->stamp.arrival_ns));
+      queues_.push_imu(queues_.tag(*s, s->stamp.arrival_ns));
       queues_.wake();
     });
   });
@@ -223,7 +223,9 @@ void ReplaySource::open_pass() {
   pipeline::MeasurementSinks sinks;
   sinks.imu = [this](const ImuSample& s) {
     health_.imu.seen(monotonic_now_ns());
-    push_waiting(queues_.imu, s);
+    wait_for_room(queues_.imu);
+    wait_for_room(queues_.imu_poses);
+    queues_.push_imu(queues_.tag(s));
   };
   if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { push_waiting(queues_.lidar, std::move(sweep)); };
   if (config_.camera.enabled) sinks.camera = [this](const CameraFrame& frame) { on_image(frame); };
@@ -300,12 +302,18 @@ void ReplaySource::on_image(const CameraFrame& frame) {
 
 // A replay is not a live sensor: it waits for room (the estimator's pace) instead of dropping.
 template <typename T>
-void ReplaySource::push_waiting(SensorQueue<Queued<T>>& q, T item) {
+void ReplaySource::wait_for_room(const SensorQueue<Queued<T>>& q) {
   while (queue_fill(q) >= q.config().capacity && !stop_.stop_requested()) {
     queues_.wake();
     queues_.camera_wake.wake();
+    queues_.pose_wake.wake();
     std::this_thread::sleep_for(std::chrono::microseconds(200));
   }
+}
+
+template <typename T>
+void ReplaySource::push_waiting(SensorQueue<Queued<T>>& q, T item) {
+  wait_for_room(q);
   q.push(queues_.tag(std::move(item)));
   queues_.wake();
 }

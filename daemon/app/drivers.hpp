@@ -121,6 +121,8 @@ class ReplaySource {
   void pace(std::stop_token& stop, std::int64_t arrival_ns);
   void on_image(const CameraFrame& frame);
   template <typename T>
+  void wait_for_room(const SensorQueue<Queued<T>>& q);
+  template <typename T>
   void push_waiting(SensorQueue<Queued<T>>& q, T item);
 
   const DaemonConfig& config_;

@@ -10,17 +10,18 @@ namespace licd::daemon {
 
 namespace {
 
-std::uint8_t enabled_sensors(const DaemonConfig& c) {
-  return static_cast<std::uint8_t>((c.imu.enabled ? kSensorImu : 0) | (c.lidar.enabled ? kSensorLidar : 0) |
-                                   (c.camera.enabled ? kSensorCamera : 0));
-}
-
 void store_max(std::atomic<std::uint64_t>& a, std::uint64_t v) {
   if (v > a.load(std::memory_order_relaxed)) a.store(v, std::memory_order_relaxed);
 }
 
-bool is_finite(const estimator::PoseEstimate& p) {
-  return p.p_IinG.allFinite() && p.R_ItoG.allFinite() && p.v_IinG.allFinite() && p.covariance.allFinite();
+bool is_finite(const estimator::State& s) {
+  return s.imu.p_IinG.allFinite() && s.imu.R_ItoG.allFinite() && s.imu.v_IinG.allFinite() && s.P.allFinite();
+}
+
+template <std::size_t N, typename M>
+void copy_to(std::array<double, N>& dst, const M& m) {
+  static_assert(N == static_cast<std::size_t>(M::SizeAtCompileTime));
+  Eigen::Map<Eigen::Matrix<double, M::RowsAtCompileTime, M::ColsAtCompileTime>>(dst.data()) = m;
 }
 
 template <typename T>
@@ -31,16 +32,14 @@ std::uint64_t order_of(const std::optional<Queued<T>>& head) {
 }  // namespace
 
 EstimatorLoop::EstimatorLoop(const DaemonConfig& config, estimator::EstimatorConfig estimator_config,
-                             SensorQueues& queues, PoseChannel& channel, SensorHealth& health, Heartbeat& heartbeat,
+                             SensorQueues& queues, SnapshotChannel& snapshots, Heartbeat& heartbeat,
                              const std::string& trajectory_out)
     : config_(config),
       estimator_config_(std::move(estimator_config)),
       queues_(queues),
-      channel_(channel),
-      health_(health),
+      snapshots_(snapshots),
       heartbeat_(heartbeat),
-      estimator_(std::make_unique<estimator::Estimator>(estimator_config_)),
-      enabled_mask_(enabled_sensors(config)) {
+      estimator_(std::make_unique<estimator::Estimator>(estimator_config_)) {
   if (!trajectory_out.empty()) {
     trajectory_.open(trajectory_out);
     if (!trajectory_) throw std::runtime_error("cannot write " + trajectory_out);
@@ -105,11 +104,13 @@ bool EstimatorLoop::feed_next() {
     record(estimator_->feed_lidar(sweep_head_->value), t0);
     counters_.sweeps_fed.fetch_add(1, std::memory_order_relaxed);
     sweep_head_.reset();
+    publish_snapshot();
   } else {
     const std::int64_t t0 = monotonic_now_ns();
     record(estimator_->feed_camera(frame_head_->value), t0);
     counters_.frames_fed.fetch_add(1, std::memory_order_relaxed);
     frame_head_.reset();
+    publish_snapshot();
   }
   return true;
 }
@@ -123,12 +124,35 @@ void EstimatorLoop::feed_imu(const Queued<ImuSample>& s) {
   counters_.imu_fed.fetch_add(1, std::memory_order_relaxed);
   record(r, t0);
   initialized_.store(estimator_->initialized(), std::memory_order_release);
-  auto pose = estimator_->imu_rate_pose();
-  if (pose && !is_finite(*pose)) {
-    reinitialize();  // the facade guards its state; this is the last line of defence
-    return;
+  if (estimator_->initialized() && !is_finite(estimator_->state())) reinitialize();  // last line of defence
+  publish_snapshot();
+}
+
+// Only when the filter moved (an update, a propagation, an initialization): a few hundred
+// bytes through the seqlock.
+void EstimatorLoop::publish_snapshot() {
+  const estimator::State& st = estimator_->state();
+  const bool init = estimator_->initialized();
+  if (st.time == snapshot_t_ && init == snapshot_initialized_) return;
+  snapshot_t_ = st.time;
+  snapshot_initialized_ = init;
+  FilterSnapshot snap;
+  snap.initialized = init;
+  snap.reset_counter = reset_counter_;
+  snap.lidar_updates = counters_.lidar_updates.load(std::memory_order_relaxed);
+  snap.camera_updates = counters_.camera_updates.load(std::memory_order_relaxed);
+  if (init) {
+    const std::optional<estimator::PoseEstimate> latest = estimator_->latest();
+    snap.t = st.time;
+    copy_to(snap.R_ItoG, st.imu.R_ItoG);
+    copy_to(snap.p_IinG, st.imu.p_IinG);
+    copy_to(snap.v_IinG, st.imu.v_IinG);
+    copy_to(snap.b_g, st.imu.b_g);
+    copy_to(snap.b_a, st.imu.b_a);
+    if (latest) copy_to(snap.covariance, latest->covariance);
   }
-  if (pose) publish(*pose, s);
+  snapshots_.store(snap);
+  counters_.snapshots.fetch_add(1, std::memory_order_relaxed);
 }
 
 // A new filter from scratch: it initializes again from the IMU (static or moving, per config).
@@ -137,16 +161,16 @@ void EstimatorLoop::reinitialize() {
   ++reset_counter_;
   counters_.resets.fetch_add(1, std::memory_order_relaxed);
   initialized_.store(false, std::memory_order_release);
+  snapshot_t_ = -1e300;
+  publish_snapshot();  // the pose thread stops until the new filter has initialized
   log_line(LogPriority::kWarning, "estimator: re-initializing (IMU gap or non-finite estimate)");
 }
 
 void EstimatorLoop::record(const estimator::FeedResult& r, std::int64_t t0_ns) {
   if (!r.lidar.empty()) {
-    contributed_ |= kSensorLidar;
     counters_.lidar_updates.fetch_add(r.lidar.size(), std::memory_order_relaxed);
   }
   if (!r.visual.empty()) {
-    contributed_ |= kSensorCamera;
     counters_.camera_updates.fetch_add(r.visual.size(), std::memory_order_relaxed);
   }
   if (r.updates.empty()) return;
@@ -164,27 +188,6 @@ void EstimatorLoop::record(const estimator::FeedResult& r, std::int64_t t0_ns) {
   }
 }
 
-void EstimatorLoop::publish(const estimator::PoseEstimate& pose, const Queued<ImuSample>& s) {
-  const std::int64_t now = monotonic_now_ns();
-  PoseRecord rec;
-  rec.sequence = sequence_++;
-  rec.monotonic_ns = static_cast<std::int64_t>(pose.t * 1e9 + (pose.t >= 0 ? 0.5 : -0.5));
-  rec.utc_ns = realtime_now_ns() - (now - rec.monotonic_ns);
-  Eigen::Map<Eigen::Vector3d>(rec.p_IinG.data()) = pose.p_IinG;
-  set_q_ItoG(rec, Eigen::Quaterniond(pose.R_ItoG).normalized());
-  Eigen::Map<Eigen::Vector3d>(rec.v_IinG.data()) = pose.v_IinG;
-  Eigen::Map<Eigen::Vector3d>(rec.w_inI.data()) = s.value.w_m - estimator_->state().imu.b_g;
-  pose_covariance(rec) = pose.covariance;  // (orientation, position): the record's order too
-  rec.status = estimator_->initialized() ? health_.status(enabled_mask_, now) : TrackingStatus::kInitializing;
-  rec.sensors = static_cast<std::uint8_t>(kSensorImu | contributed_);
-  rec.reset_counter = reset_counter_;
-  rec.ingest_ns = s.ingest_ns;
-  contributed_ = 0;
-  channel_.publish(rec);
-  counters_.imu_to_pose.add(monotonic_now_ns() - s.ingest_ns);
-  counters_.poses_published.fetch_add(1, std::memory_order_relaxed);
-}
-
 void EstimatorLoop::register_status(StatusBoard& board) {
   board.add_counter("estimator", "imu_fed", &counters_.imu_fed);
   board.add_counter("estimator", "sweeps_fed", &counters_.sweeps_fed);
@@ -192,15 +195,10 @@ void EstimatorLoop::register_status(StatusBoard& board) {
   board.add_counter("estimator", "updates", &counters_.updates);
   board.add_counter("estimator", "lidar_updates", &counters_.lidar_updates);
   board.add_counter("estimator", "camera_updates", &counters_.camera_updates);
-  board.add_counter("estimator", "poses_published", &counters_.poses_published);
+  board.add_counter("estimator", "snapshots", &counters_.snapshots);
   board.add_counter("estimator", "resets", &counters_.resets);
   board.add_counter("estimator", "last_update_us", &counters_.last_update_us);
   board.add_counter("estimator", "max_update_us", &counters_.max_update_us);
-  const LatencyHistogram* h = &counters_.imu_to_pose;
-  board.add_number("latency.imu_to_pose", "samples", [h] { return static_cast<double>(h->count()); });
-  board.add_number("latency.imu_to_pose", "p50_us", [h] { return h->quantile_us(0.5); });
-  board.add_number("latency.imu_to_pose", "p99_us", [h] { return h->quantile_us(0.99); });
-  board.add_number("latency.imu_to_pose", "max_us", [h] { return h->max_us(); });
   board.add_text("estimator", "state", [this] { return std::string(initialized() ? "tracking" : "initializing"); });
 }
 

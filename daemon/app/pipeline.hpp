@@ -9,8 +9,10 @@
 //   EstimatorLoop  the estimator thread: takes the queued items in arrival order (the head
 //                  with the smallest order first; an empty queue is not waited for), feeds the
 //                  Estimator (which itself holds sweeps and frames until the IMU covers them),
-//                  and publishes an IMU-rate pose after every IMU sample through the lock-free
-//                  PoseChannel, so outputs never wait for an update and never delay it.
+//                  and publishes a FilterSnapshot (seqlock) whenever the filter changed.
+//   PoseThread     (pose_thread.hpp) the IMU-rate poses: its own copy of the IMU stream,
+//                  propagated from the newest snapshot, so poses keep flowing while an update
+//                  runs on the estimator thread.
 // Re-initialization: when the IMU stream has a gap longer than status.sensor_timeout_s (the
 // IMU was lost: nothing propagates across it) or the pose is not finite, the loop starts a new
 // Estimator and bumps the records' reset_counter; the status is initializing until it has
@@ -27,6 +29,7 @@
 #include "licd/core/measurements.hpp"
 #include "licd/daemon/daemon_config.hpp"
 #include "licd/daemon/latency_histogram.hpp"
+#include "licd/daemon/latest_pose.hpp"
 #include "licd/daemon/log.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/sensor_health.hpp"
@@ -60,14 +63,19 @@ class WakeTicket {
 class SensorQueues {
  public:
   explicit SensorQueues(const DaemonConfig& config)
-      : imu(config.imu.queue), lidar(config.lidar.queue), images(config.camera.queue), features(config.camera.queue) {}
+      : imu(config.imu.queue),
+        imu_poses(config.imu.queue),
+        lidar(config.lidar.queue),
+        images(config.camera.queue),
+        features(config.camera.queue) {}
 
-  SensorQueue<Queued<ImuSample>> imu;
+  SensorQueue<Queued<ImuSample>> imu;        // -> estimator thread
+  SensorQueue<Queued<ImuSample>> imu_poses;  // the same samples -> pose thread
   SensorQueue<Queued<LidarSweep>> lidar;
   SensorQueue<Queued<CameraFrame>> images;                // camera driver -> camera thread
   SensorQueue<Queued<estimator::FeatureFrame>> features;  // camera thread -> estimator
   std::atomic<std::uint64_t> images_done{0};              // images the camera thread finished
-  WakeTicket estimator_wake, camera_wake;
+  WakeTicket estimator_wake, camera_wake, pose_wake;
 
   // Tags a measurement with the next arrival order and the current time.
   template <typename T>
@@ -75,6 +83,14 @@ class SensorQueues {
     return {std::move(value), order_.fetch_add(1, std::memory_order_relaxed), ingest_ns};
   }
   void wake() { estimator_wake.wake(); }
+  // An IMU sample goes to both the estimator and the pose thread. False if either dropped it.
+  bool push_imu(const Queued<ImuSample>& s) {
+    const bool to_poses = imu_poses.push(s);
+    const bool to_estimator = imu.push(s);
+    pose_wake.wake();
+    estimator_wake.wake();
+    return to_poses && to_estimator;
+  }
 
  private:
   std::atomic<std::uint64_t> order_{0};
@@ -87,14 +103,26 @@ std::uint64_t queue_fill(const SensorQueue<T>& q) {
   return c.pushed - c.popped;
 }
 
+// What the pose thread propagates from: the filter's IMU state at its time, the pose
+// covariance, and what the records report (trivially copyable, for the seqlock).
+struct FilterSnapshot {
+  double t = 0;  // filter time, s
+  std::array<double, 9> R_ItoG{};  // column-major, as Eigen stores it
+  std::array<double, 3> p_IinG{}, v_IinG{}, b_g{}, b_a{};
+  std::array<double, 36> covariance{};  // (orientation, position), column-major
+  std::uint64_t lidar_updates = 0, camera_updates = 0;  // cumulative
+  std::uint8_t reset_counter = 0;
+  bool initialized = false;
+};
+using SnapshotChannel = SeqLockSnapshot<FilterSnapshot>;
+
 struct EstimatorLoopCounters {
   std::atomic<std::uint64_t> imu_fed{0}, sweeps_fed{0}, frames_fed{0};
   std::atomic<std::uint64_t> updates{0}, lidar_updates{0}, camera_updates{0};
-  std::atomic<std::uint64_t> poses_published{0};
+  std::atomic<std::uint64_t> snapshots{0};
   std::atomic<std::uint64_t> resets{0};          // re-initializations (reset_counter bumps)
   std::atomic<std::uint64_t> last_update_us{0};  // duration of the latest feed with an update
   std::atomic<std::uint64_t> max_update_us{0};
-  LatencyHistogram imu_to_pose;  // IMU sample entering the daemon -> its pose in the PoseChannel
 };
 
 class EstimatorLoop {
@@ -102,7 +130,7 @@ class EstimatorLoop {
   // estimator_config: the estimator's options with the daemon's sensor switches applied.
   // trajectory_out: optional TUM file of the filter updates (same lines as lic-replay).
   EstimatorLoop(const DaemonConfig& config, estimator::EstimatorConfig estimator_config, SensorQueues& queues,
-                PoseChannel& channel, SensorHealth& health, Heartbeat& heartbeat, const std::string& trajectory_out);
+                SnapshotChannel& snapshots, Heartbeat& heartbeat, const std::string& trajectory_out);
   ~EstimatorLoop();  // stops and joins
   EstimatorLoop(const EstimatorLoop&) = delete;
   EstimatorLoop& operator=(const EstimatorLoop&) = delete;
@@ -120,14 +148,13 @@ class EstimatorLoop {
   bool feed_next();
   void feed_imu(const Queued<ImuSample>& s);
   void reinitialize();
-  void publish(const estimator::PoseEstimate& pose, const Queued<ImuSample>& s);
+  void publish_snapshot();
   void record(const estimator::FeedResult& r, std::int64_t t0_ns);
 
   const DaemonConfig& config_;
   estimator::EstimatorConfig estimator_config_;
   SensorQueues& queues_;
-  PoseChannel& channel_;
-  SensorHealth& health_;
+  SnapshotChannel& snapshots_;
   Heartbeat& heartbeat_;
   std::unique_ptr<estimator::Estimator> estimator_;
   std::ofstream trajectory_;
@@ -136,9 +163,8 @@ class EstimatorLoop {
   std::optional<Queued<LidarSweep>> sweep_head_;
   std::optional<Queued<estimator::FeatureFrame>> frame_head_;
   std::int64_t last_imu_ns_ = INT64_MIN;  // host stamp of the last IMU sample fed
-  std::uint32_t sequence_ = 0;
-  std::uint8_t enabled_mask_ = 0;
-  std::uint8_t contributed_ = 0;  // sensors with an update since the last record
+  double snapshot_t_ = -1e300;            // filter time of the last snapshot
+  bool snapshot_initialized_ = false;
   std::uint8_t reset_counter_ = 0;
   EstimatorLoopCounters counters_;
   std::atomic<bool> stop_{false}, drain_{true}, initialized_{false};

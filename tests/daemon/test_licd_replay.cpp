@@ -8,6 +8,7 @@
 #include <cmath>
 #include <optional>
 #include <regex>
+#include <sstream>
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
@@ -270,15 +271,28 @@ TEST(LicdReplay, SameTrajectoryAsLicReplay) {
 }
 
 #ifdef LICD_SIM_EXE
+// One short lic-sim recording (12 s of the room: IMU, VLP-16, camera) shared by the tests below.
+const fs::path& sim_recording() {
+  struct Recording {
+    fs::path dir = fresh_dir("licd_replay_sim");
+    Recording() {
+      const std::string cmd = std::string(LICD_SIM_EXE) + " --out " + (dir / "rec").string() +
+                              " --world room --duration 12 --seed 2 >" + (dir / "sim.txt").string() + " 2>&1";
+      if (std::system(cmd.c_str()) != 0) ADD_FAILURE() << read_file(dir / "sim.txt");
+    }
+    ~Recording() { fs::remove_all(dir); }
+  };
+  static const Recording recording;
+  static const fs::path rec = recording.dir / "rec";
+  return rec;
+}
+
 // All three sensors: a short lic-sim recording (IMU, VLP-16, camera) replayed --fast through the
 // daemon's threads (camera tracker thread, queues merged in arrival order) gives lic-replay's
 // trajectory; the estimator.yaml lic-sim writes is the --config of both.
 TEST(LicdReplay, AllSensorsSameTrajectoryAsLicReplay) {
   const fs::path dir = fresh_dir("licd_replay_all_sensors");
-  const std::string rec = (dir / "rec").string();
-  const std::string sim = std::string(LICD_SIM_EXE) + " --out " + rec + " --world room --duration 12 --seed 2 >" +
-                          (dir / "sim.txt").string() + " 2>&1";
-  ASSERT_EQ(std::system(sim.c_str()), 0) << read_file(dir / "sim.txt");
+  const std::string rec = sim_recording().string();
   const std::string config = rec + "/estimator.yaml";
   ASSERT_EQ(run_licd("--config " + config + " --replay " + rec + " --fast --trajectory-out " +
                          (dir / "licd.txt").string() + " --status-socket " + (dir / "status.sock").string(),
@@ -309,6 +323,57 @@ TEST(LicdReplay, AllSensorsSameTrajectoryAsLicReplay) {
   }
   EXPECT_LT(max_dp, 1e-6);
   EXPECT_LT(max_dq, 1e-6);
+  fs::remove_all(dir);
+}
+
+// The camera stops for 1.5 s (its frames removed from the recording's data.csv) in a real-time
+// replay: the records say degraded from the sensor timeout on, tracking again with the next
+// frames, without a restart.
+TEST(LicdReplay, SilentCameraDegradesTheStatusUntilItReturns) {
+  const fs::path dir = fresh_dir("licd_replay_camera_gap");
+  const fs::path rec = dir / "rec";
+  fs::copy(sim_recording(), rec, fs::copy_options::recursive);
+  const std::int64_t start_ns = licd::recording::read_manifest(rec / "recording.yaml").start_monotonic_ns;
+  const std::int64_t gap_from_ns = start_ns + 5'000'000'000, gap_to_ns = gap_from_ns + 1'500'000'000;
+  {
+    std::istringstream rows(read_file(rec / "cam0" / "data.csv"));
+    std::ofstream csv(rec / "cam0" / "data.csv");
+    for (std::string row; std::getline(rows, row);) {
+      const bool header = row.empty() || row[0] == '#';
+      const std::int64_t t = header ? 0 : std::stoll(row.substr(0, row.find(',')));
+      if (header || t < gap_from_ns || t >= gap_to_ns) csv << row << "\n";
+    }
+  }
+  PoseReceiver rx;
+  const int rc = run_licd("--config " + (rec / "estimator.yaml").string() + " --replay " + rec.string() +
+                              " --speed 1 --udp-out 127.0.0.1:" + std::to_string(rx.port()) +
+                              " --status-socket " + (dir / "status.sock").string(),
+                          dir / "err.txt");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  rx.finish();
+  ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
+  EXPECT_NE(read_file(dir / "err.txt").find("camera: lost"), std::string::npos) << read_file(dir / "err.txt");
+  std::size_t tracking_before = 0, degraded_in_gap = 0, in_gap = 0, tracking_after = 0, after = 0, with_camera = 0;
+  for (const auto& p : rx.poses()) {
+    if (p.status == licd::daemon::TrackingStatus::kInitializing) continue;
+    const std::int64_t t = p.monotonic_ns;
+    if (t < gap_from_ns) {
+      tracking_before += p.status == licd::daemon::TrackingStatus::kTracking;
+      with_camera += (p.sensors & licd::daemon::kSensorCamera) != 0;
+    } else if (t >= gap_from_ns + 800'000'000 && t < gap_to_ns) {  // timeout + scheduling slack
+      ++in_gap;
+      degraded_in_gap += p.status == licd::daemon::TrackingStatus::kDegraded;
+    } else if (t >= gap_to_ns + 500'000'000) {
+      ++after;
+      tracking_after += p.status == licd::daemon::TrackingStatus::kTracking;
+    }
+  }
+  EXPECT_GT(tracking_before, 100u);
+  EXPECT_GT(with_camera, 10u);  // records after a camera update say so
+  ASSERT_GT(in_gap, 50u);
+  EXPECT_EQ(degraded_in_gap, in_gap);
+  ASSERT_GT(after, 100u);
+  EXPECT_EQ(tracking_after, after);
   fs::remove_all(dir);
 }
 #endif

@@ -40,7 +40,9 @@ licd_set_warnings(bench_lidar)
 
 # licd end to end under full load (a recording replayed in real time): latency, CPU, RSS.
 add_executable(bench_daemon_load bench_daemon_load.cpp)
-target_link_libraries(bench_daemon_load PRIVATE benchmark::benchmark)
+target_link_libraries(bench_daemon_load PRIVATE licd::outputs licd::daemon_support licd::recording licd::xsens
+                                                benchmark::benchmark)
+target_include_directories(bench_daemon_load PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon)
 target_compile_definitions(bench_daemon_load PRIVATE LICD_EXE="$<TARGET_FILE:licd>")
 add_dependencies(bench_daemon_load licd)
 licd_set_warnings(bench_daemon_load)

@@ -5,17 +5,14 @@
 //                                       sent (licd's own histogram, printed at exit)
 //   cpu_cores                           average CPU of licd (user + system) / wall time
 //   rss_start_mb, rss_end_mb, rss_max_mb  VmRSS 20 s into the run, at the end, peak
-//   poses_received                      datagrams the subscriber got
+//   poses_received, poses_invalid       valid / invalid datagrams the subscriber got
 // Goals (issue 6): p99 <= 1 ms, <= 1 core, RSS flat over a 10-minute replay.
 //   LICD_BENCH_RECORDING=DIR [LICD_BENCH_SPEED=1] [LICD_BENCH_LOOPS=1] bench_daemon_load
 // (LICD_BENCH_LOOPS=10 on a 60 s recording: the 10-minute run; licd --loop re-initializes at
 // the start of every pass.)
 #include <benchmark/benchmark.h>
 
-#include <arpa/inet.h>
-#include <netinet/in.h>
 #include <sys/resource.h>
-#include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -29,6 +26,8 @@
 #include <string>
 #include <thread>
 
+#include "licd_fixture.hpp"
+
 namespace {
 
 double vm_rss_mb(pid_t pid) {
@@ -38,50 +37,6 @@ double vm_rss_mb(pid_t pid) {
   }
   return -1;
 }
-
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-// Counts the datagrams on an ephemeral loopback port.
-class Subscriber {
- public:
-  Subscriber() {
-    fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&a), sizeof a);
-    socklen_t len = sizeof a;
-    ::getsockname(fd_, reinterpret_cast<sockaddr*>(&a), &len);
-    port_ = ntohs(a.sin_port);
-    timeval tv{0, 100'000};
-    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
-    thread_ = std::thread([this] {
-      char buf[2048];
-      while (!stop_) {
-        if (::recv(fd_, buf, sizeof buf, 0) > 0) received_.fetch_add(1, std::memory_order_relaxed);
-      }
-    });
-  }
-  ~Subscriber() {
-    stop_ = true;
-    thread_.join();
-    ::close(fd_);
-  }
-  std::uint16_t port() const { return port_; }
-  std::uint64_t received() const { return received_.load(); }
-
- private:
-  int fd_ = -1;
-  std::uint16_t port_ = 0;
-  std::atomic<bool> stop_{false};
-  std::atomic<std::uint64_t> received_{0};
-  std::thread thread_;
-};
 
 void BM_LicdFullLoadReplay(benchmark::State& state) {
   const char* rec = std::getenv("LICD_BENCH_RECORDING");
@@ -93,7 +48,7 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
   const std::string loops = std::getenv("LICD_BENCH_LOOPS") ? std::getenv("LICD_BENCH_LOOPS") : "1";
   const std::string err_file = "/tmp/bench_daemon_load_" + std::to_string(::getpid()) + ".err";
   for (auto _ : state) {
-    Subscriber sub;
+    licd::test::PoseReceiver sub;  // the e2e tests' UDP subscriber (checks CRC, sequence)
     const std::string dir(rec);
     const std::string args = std::string(LICD_EXE) + " --config " + dir + "/estimator.yaml --replay " + dir +
                              " --speed " + speed + " --loop " + loops + " --udp-out 127.0.0.1:" + std::to_string(sub.port()) +
@@ -123,7 +78,7 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
     const double cpu = static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
                        1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
     state.SetIterationTime(wall);
-    const std::string err = read_file(err_file);
+    const std::string err = licd::test::read_file(err_file);
     std::smatch m;
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
         !std::regex_search(err, m, std::regex("p50 (\\d+) us, p99 (\\d+) us, max (\\d+) us"))) {
@@ -137,7 +92,9 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
     state.counters["rss_start_mb"] = rss_start;
     state.counters["rss_end_mb"] = rss_end;
     state.counters["rss_max_mb"] = rss_max;
-    state.counters["poses_received"] = static_cast<double>(sub.received());
+    sub.finish();
+    state.counters["poses_received"] = static_cast<double>(sub.stats().valid);
+    state.counters["poses_invalid"] = static_cast<double>(sub.stats().invalid);
     std::fprintf(stderr, "%s", err.c_str());
   }
 }

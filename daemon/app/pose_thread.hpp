@@ -1,0 +1,59 @@
+#pragma once
+// The IMU-rate pose thread: its own copy of the IMU stream (queues.imu_poses) and an
+// ImuPropagator, predicting the newest FilterSnapshot forward to every sample (mean only, as
+// Estimator::imu_rate_pose does), then publishing the PoseRecord through the PoseChannel. It
+// never waits for the estimator thread, so an update running there (ms) does not hold the
+// poses back. After an IMU gap longer than the sensor timeout it publishes nothing until the
+// estimator thread's re-initialized filter (a higher reset_counter) has initialized.
+#include <atomic>
+#include <cstdint>
+#include <optional>
+#include <thread>
+
+#include "licd/core/estimator/config.hpp"
+#include "licd/core/estimator/imu_propagator.hpp"
+#include "licd/daemon/latency_histogram.hpp"
+#include "licd/daemon/pose_outputs.hpp"
+#include "licd/daemon/sensor_health.hpp"
+#include "licd/daemon/status_board.hpp"
+#include "pipeline.hpp"
+
+namespace licd::daemon {
+
+class PoseThread {
+ public:
+  PoseThread(const DaemonConfig& config, const estimator::EstimatorConfig& estimator_config, SensorQueues& queues,
+             const SnapshotChannel& snapshots, PoseChannel& channel, SensorHealth& health);
+  ~PoseThread();  // stops and joins
+  PoseThread(const PoseThread&) = delete;
+  PoseThread& operator=(const PoseThread&) = delete;
+
+  void start();
+  void stop(bool drain);  // drain: after the queued samples
+  void register_status(StatusBoard& board);
+  std::uint64_t poses_published() const { return poses_published_.load(std::memory_order_relaxed); }
+
+ private:
+  void run();
+  void on_sample(const Queued<ImuSample>& s);
+  void publish(const FilterSnapshot& snap, const Queued<ImuSample>& s);
+
+  const DaemonConfig& config_;
+  const estimator::EstimatorConfig estimator_config_;
+  SensorQueues& queues_;
+  const SnapshotChannel& snapshots_;
+  PoseChannel& channel_;
+  SensorHealth& health_;
+  estimator::ImuPropagator propagator_;
+  std::uint8_t enabled_mask_ = 0;
+  std::int64_t last_ns_ = INT64_MIN;            // host stamp of the previous sample
+  std::optional<std::uint8_t> stale_reset_;     // after a gap: the reset_counter to wait past
+  std::uint64_t lidar_seen_ = 0, camera_seen_ = 0;  // update counts in the previous record
+  std::uint32_t sequence_ = 0;
+  std::atomic<std::uint64_t> poses_published_{0};
+  LatencyHistogram imu_to_pose_;  // IMU sample entering the daemon -> its pose in the channel
+  std::atomic<bool> stop_{false}, drain_{true};
+  std::thread thread_;
+};
+
+}  // namespace licd::daemon
