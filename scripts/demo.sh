@@ -18,7 +18,7 @@ duration="${LICD_DEMO_DURATION:-30}"
 port="${LICD_DEMO_PORT:-5600}"
 start=$(date +%s)
 
-"$repo/scripts/install-deps.sh"
+LICD_NO_NPM=1 "$repo/scripts/install-deps.sh"  # (node-mavlink is for the tests only)
 
 cmake -S "$repo" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DLICD_BUILD_TESTS=OFF >/dev/null
 cmake --build "$build" -j"$jobs" --target lic-sim licd lic-subscribe lic-eval

@@ -31,7 +31,7 @@ fi
 
 # npm packages of the daemon's decoder tests (node-mavlink), pinned by package-lock.json.
 js_dir="$(dirname "$0")/../tests/daemon/js"
-if [[ ! -d $js_dir/node_modules/node-mavlink ]]; then
+if [[ -z ${LICD_NO_NPM:-} && ! -d $js_dir/node_modules/node-mavlink ]]; then  # the demo needs no npm
   command -v npm >/dev/null || DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq npm || true
   (cd "$js_dir" && npm ci --no-audit --no-fund --loglevel=error) ||
     echo "install-deps: npm ci in tests/daemon/js failed; the MAVLink decoder test will skip"
