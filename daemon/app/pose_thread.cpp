@@ -116,11 +116,7 @@ void PoseThread::publish(const FilterSnapshot& snap, const Queued<ImuSample>& s)
 
 void PoseThread::register_status(StatusBoard& board) {
   board.add_counter("poses", "published", &poses_published_);
-  const LatencyHistogram* h = &imu_to_pose_;
-  board.add_number("latency.imu_to_pose", "samples", [h] { return static_cast<double>(h->count()); });
-  board.add_number("latency.imu_to_pose", "p50_us", [h] { return h->quantile_us(0.5); });
-  board.add_number("latency.imu_to_pose", "p99_us", [h] { return h->quantile_us(0.99); });
-  board.add_number("latency.imu_to_pose", "max_us", [h] { return h->max_us(); });
+  register_latency_status(board, "latency.imu_to_pose", &imu_to_pose_);
 }
 
 }  // namespace licd::daemon

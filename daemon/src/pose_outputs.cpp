@@ -210,11 +210,7 @@ void OutputThreads::can_loop() {
 void OutputThreads::register_status(StatusBoard& board) {
   board.add_counter("outputs", "published", &published_);
   board.add_counter("outputs", "coalesced", &coalesced_);
-  const LatencyHistogram* h = &ingest_to_send_;
-  board.add_number("latency.imu_to_send", "samples", [h] { return static_cast<double>(h->count()); });
-  board.add_number("latency.imu_to_send", "p50_us", [h] { return h->quantile_us(0.5); });
-  board.add_number("latency.imu_to_send", "p99_us", [h] { return h->quantile_us(0.99); });
-  board.add_number("latency.imu_to_send", "max_us", [h] { return h->max_us(); });
+  register_latency_status(board, "latency.imu_to_send", &ingest_to_send_);
 }
 
 }  // namespace licd::daemon

@@ -6,6 +6,9 @@
 #include <atomic>
 #include <cmath>
 #include <cstdint>
+#include <string>
+
+#include "licd/daemon/status_board.hpp"
 
 namespace licd::daemon {
 
@@ -40,5 +43,13 @@ class LatencyHistogram {
   std::atomic<std::uint64_t> count_{0};
   std::atomic<std::int64_t> max_ns_{0};
 };
+
+// The histogram's figures in the status JSON under group (samples, p50_us, p99_us, max_us).
+inline void register_latency_status(StatusBoard& board, const std::string& group, const LatencyHistogram* h) {
+  board.add_number(group, "samples", [h] { return static_cast<double>(h->count()); });
+  board.add_number(group, "p50_us", [h] { return h->quantile_us(0.5); });
+  board.add_number(group, "p99_us", [h] { return h->quantile_us(0.99); });
+  board.add_number(group, "max_us", [h] { return h->max_us(); });
+}
 
 }  // namespace licd::daemon
