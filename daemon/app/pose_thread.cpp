@@ -66,6 +66,7 @@ void PoseThread::run() {
 }
 
 void PoseThread::on_sample(const Queued<ImuSample>& s) {
+  const std::uint64_t version = snapshots_.version();
   const std::optional<FilterSnapshot> snap = snapshots_.load();
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.sensor_timeout_s * 1e9);
   if (last_ns_ != INT64_MIN && s.value.stamp.host_ns - last_ns_ > timeout_ns) {
@@ -80,17 +81,24 @@ void PoseThread::on_sample(const Queued<ImuSample>& s) {
     if (snap->reset_counter == *stale_reset_) return;
     stale_reset_.reset();
   }
-  publish(*snap, s);
-  propagator_.discard_before(snap->t - kImuHistoryS);
+  publish(*snap, version != snapshot_version_, s);
+  snapshot_version_ = version;
+  propagator_.discard_before(std::min(snap->t, t_last_) - kImuHistoryS);
 }
 
-void PoseThread::publish(const FilterSnapshot& snap, const Queued<ImuSample>& s) {
+void PoseThread::publish(const FilterSnapshot& snap, bool new_snapshot, const Queued<ImuSample>& s) {
   const estimator::ImuState x0 = imu_state(snap);
-  estimator::ImuState x = x0;
-  double t = snap.t;
+  if (new_snapshot || t_last_ < snap.t) {
+    x_last_ = x0;
+    t_last_ = snap.t;
+  }
   const double t_newest = propagator_.newest_time();
-  if (t_newest > snap.t && propagator_.predict(x0, snap.t, t_newest, x)) t = t_newest;
-  else x = x0;  // the filter is ahead of this sample (or the buffer does not reach back): its pose
+  estimator::ImuState x = x_last_;
+  if (t_newest > t_last_ && propagator_.predict(x_last_, t_last_, t_newest, x)) {
+    x_last_ = x;
+    t_last_ = t_newest;
+  }
+  const double t = t_last_;  // the filter's own time when it is ahead of this sample
   const std::int64_t now = monotonic_now_ns();
   PoseRecord rec;
   rec.sequence = sequence_++;

@@ -36,7 +36,7 @@ class PoseThread {
  private:
   void run();
   void on_sample(const Queued<ImuSample>& s);
-  void publish(const FilterSnapshot& snap, const Queued<ImuSample>& s);
+  void publish(const FilterSnapshot& snap, bool new_snapshot, const Queued<ImuSample>& s);
 
   const DaemonConfig& config_;
   const estimator::EstimatorConfig estimator_config_;
@@ -49,6 +49,11 @@ class PoseThread {
   std::int64_t last_ns_ = INT64_MIN;            // host stamp of the previous sample
   std::optional<std::uint8_t> stale_reset_;     // after a gap: the reset_counter to wait past
   std::uint64_t lidar_seen_ = 0, camera_seen_ = 0;  // update counts in the previous record
+  // The last prediction: from a new snapshot once, then one IMU interval per sample (the
+  // filter may lag the IMU by a second under load: never re-integrate all of it per sample).
+  std::uint64_t snapshot_version_ = 0;
+  estimator::ImuState x_last_;
+  double t_last_ = -1e300;
   std::uint32_t sequence_ = 0;
   std::atomic<std::uint64_t> poses_published_{0};
   LatencyHistogram imu_to_pose_;  // IMU sample entering the daemon -> its pose in the channel

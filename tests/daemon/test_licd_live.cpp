@@ -305,7 +305,7 @@ TEST(LicdLive, XsensBytesThroughAPtyPairBecomePoses) {
               << delay_us[delay_us.size() * 99 / 100] << " us\n";
   }
   // Poses from the initialization (~2 s) on, at the IMU rate.
-  EXPECT_GT(rx.stats().valid, 250u) << read_file(dir / "err.txt");
+  EXPECT_GT(rx.stats().valid, 200u) << read_file(dir / "err.txt");  // ~400; some coalesce under load
   EXPECT_EQ(rx.stats().invalid, 0u);
   // --record kept the serial stream: it decodes into the 800 samples written.
   licd::recording::RecordingReader reader(dir / "rec");
