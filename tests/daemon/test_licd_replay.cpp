@@ -59,6 +59,18 @@ void write_lidar_config(const fs::path& file) {
   std::ofstream(file) << text;
 }
 
+// licd --replay REC with `pace` (--speed X) and UDP poses to rx; rx is finished after the last
+// datagrams in flight. Returns licd's exit status (stderr in dir/err.txt).
+int replay_to(PoseReceiver& rx, const std::string& config, const std::string& rec, const std::string& pace,
+              const fs::path& dir) {
+  const int rc = run_licd("--config " + config + " --replay " + rec + " " + pace + " --udp-out 127.0.0.1:" +
+                              std::to_string(rx.port()) + " --status-socket " + (dir / "status.sock").string(),
+                          dir / "err.txt");
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  rx.finish();
+  return rc;
+}
+
 // Statuses of the records around a sensor outage [gap_from, gap_to) (recording time): before
 // it, from `settle_ns` after it began, and from `recover_ns` after it ended.
 struct OutageStatus {
@@ -97,12 +109,7 @@ TEST(LicdReplay, StreamsImuRatePosesToAUdpSubscriber) {
   const fs::path dir = fresh_dir("licd_replay_stream");
   write_imu_recording(dir / "rec", {});
   PoseReceiver rx;
-  const int rc = run_licd("--config " + kSimConfig + " --replay " + (dir / "rec").string() +
-                              " --speed 2 --udp-out 127.0.0.1:" + std::to_string(rx.port()) +
-                              " --status-socket " + (dir / "status.sock").string(),
-                          dir / "err.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the last datagrams in flight
-  rx.finish();
+  const int rc = replay_to(rx, kSimConfig, (dir / "rec").string(), "--speed 2", dir);
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
   // licd reports how many poses it published; all of them must have arrived, valid and in order.
   std::smatch m;
@@ -214,12 +221,7 @@ TEST(LicdReplay, SilentLidarDegradesTheStatusUntilItReturns) {
   }
   write_lidar_config(dir / "lidar.yaml");
   PoseReceiver rx;
-  const int rc = run_licd("--config " + (dir / "lidar.yaml").string() + " --replay " + (dir / "rec").string() +
-                              " --speed 1 --udp-out 127.0.0.1:" + std::to_string(rx.port()) +
-                              " --status-socket " + (dir / "status.sock").string(),
-                          dir / "err.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  rx.finish();
+  const int rc = replay_to(rx, (dir / "lidar.yaml").string(), (dir / "rec").string(), "--speed 1", dir);
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
   // timeout + scheduling slack after the last packet; 0.2 s after the first one again
   expect_degraded_only_in_gap(outage_status(rx.poses(), gap_from_ns, gap_to_ns, 700'000'000, 200'000'000));
@@ -238,12 +240,7 @@ TEST(LicdReplay, AnImuGapReinitializesAndBumpsTheResetCounter) {
   spec.rest_after_gap_s = 3.0;
   write_imu_recording(dir / "rec", spec);
   PoseReceiver rx;
-  const int rc = run_licd("--config " + kSimConfig + " --replay " + (dir / "rec").string() +
-                              " --speed 2 --udp-out 127.0.0.1:" + std::to_string(rx.port()) +
-                              " --status-socket " + (dir / "status.sock").string(),
-                          dir / "err.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  rx.finish();
+  const int rc = replay_to(rx, kSimConfig, (dir / "rec").string(), "--speed 2", dir);
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
   EXPECT_NE(read_file(dir / "err.txt").find("1 re-initializations"), std::string::npos) << read_file(dir / "err.txt");
   const auto& poses = rx.poses();
@@ -365,12 +362,7 @@ TEST(LicdReplay, SilentCameraDegradesTheStatusUntilItReturns) {
     }
   }
   PoseReceiver rx;
-  const int rc = run_licd("--config " + (rec / "estimator.yaml").string() + " --replay " + rec.string() +
-                              " --speed 1 --udp-out 127.0.0.1:" + std::to_string(rx.port()) +
-                              " --status-socket " + (dir / "status.sock").string(),
-                          dir / "err.txt");
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  rx.finish();
+  const int rc = replay_to(rx, (rec / "estimator.yaml").string(), rec.string(), "--speed 1", dir);
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
   EXPECT_NE(read_file(dir / "err.txt").find("camera: lost"), std::string::npos) << read_file(dir / "err.txt");
   expect_degraded_only_in_gap(outage_status(rx.poses(), gap_from_ns, gap_to_ns, 800'000'000, 500'000'000));
