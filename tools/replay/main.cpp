@@ -4,12 +4,13 @@
 //
 //   lic-replay --config FILE --recording DIR --trajectory-out EST.txt
 //              [--covariance-out COV.txt] [--calibration-out CALIB.txt] [--sensors imu,camera]
-//              [--timing]
+//              [--timing] [--stats-out STATS.csv]
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -23,6 +24,7 @@
 #include "licd/tools/trajectory_io.hpp"
 #include "licd/pipeline/recording_pipeline.hpp"
 #include "lidar_summary.hpp"
+#include "stats_writer.hpp"
 
 namespace {
 
@@ -36,6 +38,7 @@ struct Outputs {
   licd::estimator::VisualUpdateStats visual;  // summed over the run
   bool camera = false, lidar = false;  // which calibration lines to write
   licd::replay::LidarUpdateSummary lidar_summary;
+  std::unique_ptr<licd::replay::StatsWriter> stats;  // --stats-out
 };
 
 void add_stats(licd::estimator::PointUpdateStats& sum, const licd::estimator::PointUpdateStats& s) {
@@ -73,6 +76,7 @@ void write_updates(const FeedResult& r, const Estimator& est, Outputs& out) {
     out.visual.slam_inserted += v.slam_inserted;
   }
   out.lidar_summary.add(r.lidar);
+  if (out.stats) out.stats->write(r);
   for (const auto& e : r.updates) {
     ++out.updates;
     licd::tools::StampedPose pose;
@@ -123,7 +127,7 @@ std::string read_text(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"lic-replay: run the licd estimator over a recording"};
-  std::string config_path, recording_dir, trajectory_out, covariance_out, calibration_out;
+  std::string config_path, recording_dir, trajectory_out, covariance_out, calibration_out, stats_out;
   std::string sensors = "imu,camera";
   bool timing = false;
   app.add_option("--config", config_path, "estimator configuration (YAML)")->required();
@@ -132,6 +136,7 @@ int main(int argc, char** argv) {
   app.add_option("--covariance-out", covariance_out, "COV.txt: 6x6 (orientation, position) covariance");
   app.add_option("--calibration-out", calibration_out, "CALIB.txt: camera-IMU calibration");
   app.add_option("--sensors", sensors, "comma-separated: imu, camera, lidar");
+  app.add_option("--stats-out", stats_out, "STATS.csv: per-update stage CPU times and counts");
   app.add_flag("--timing", timing, "print the median CPU time of tracking and filter update per frame");
   CLI11_PARSE(app, argc, argv);
 
@@ -161,6 +166,10 @@ int main(int argc, char** argv) {
     if (!out.trajectory) throw std::runtime_error("cannot write " + trajectory_out);
     if (!covariance_out.empty()) out.covariance.open(covariance_out);
     if (!calibration_out.empty()) out.calibration.open(calibration_out);
+    if (!stats_out.empty()) {
+      out.stats = std::make_unique<licd::replay::StatsWriter>(stats_out);
+      pipeline.set_tracking_sink([&out](double t_cam, double ms) { out.stats->frame_tracked(t_cam, ms); });
+    }
     out.camera = config.camera.enabled;
     out.lidar = config.lidar.enabled;
 

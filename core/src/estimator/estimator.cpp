@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "licd/core/cpu_timer.hpp"
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/covariance_ops.hpp"
 #include "licd/core/estimator/ekf_update.hpp"
@@ -54,6 +55,7 @@ Estimator::Estimator(const EstimatorConfig& config)
   const CameraConfig& cam = config.camera;
   visual_options_.max_clones = cam.max_clones;
   visual_options_.max_slam_points = cam.max_slam_points;
+  visual_options_.max_slam_updates = cam.max_slam_updates;
   visual_options_.points.chi2_multiplier = cam.chi2_multiplier;
   visual_options_.points.max_msckf_features = cam.max_msckf_features;
   visual_options_.points.measurement.sigma_normalized = cam.pixel_noise_px / cam.focal_length_px;
@@ -80,9 +82,10 @@ FeedResult Estimator::feed_imu(const ImuSample& sample) {
     process_ready_frames(out);
     const double t_newest = propagator_.newest_time();
     if (pending_frames_.empty() && pending_sweeps_.empty() && t_newest - state_.time > 2.0 * kFrameLatencyS) {
-      if (propagator_.propagate(state_, t_newest - kFrameLatencyS) == PropagationStatus::kGap) {
-        report(out, Diagnostic::kImuGap);
-      }
+      StageTimer timer;
+      const PropagationStatus status = propagator_.propagate(state_, t_newest - kFrameLatencyS);
+      out.imu_propagation_ms += timer.lap_ms();
+      if (status == PropagationStatus::kGap) report(out, Diagnostic::kImuGap);
     }
     propagator_.discard_before(state_.time - kImuHistoryS);
   }
@@ -192,7 +195,9 @@ bool Estimator::zero_velocity_update(FeedResult& out) {
 void Estimator::process_frame(const FeatureFrame& frame, FeedResult& out) {
   const State backup = state_;
   const double t_imu = frame.t_cam + state_.camera_calib.dt_StoI;
+  StageTimer timer;
   const PropagationStatus status = propagator_.propagate(state_, t_imu);
+  const double propagation_ms = timer.lap_ms();
   if (status == PropagationStatus::kNoData) {
     report(out, Diagnostic::kFrameNoImu);
     return;
@@ -223,6 +228,8 @@ void Estimator::process_frame(const FeatureFrame& frame, FeedResult& out) {
     report(out, Diagnostic::kNumericalFailure);
     return;
   }
+  stats.propagation_ms = propagation_ms;
+  stats.t_cam = frame.t_cam;
   out.updates.push_back(estimate());
   out.visual.push_back(stats);
 }

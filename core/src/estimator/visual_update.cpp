@@ -1,5 +1,6 @@
 #include "licd/core/estimator/visual_update.hpp"
 
+#include "licd/core/cpu_timer.hpp"
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/landmark_ops.hpp"
 
@@ -42,6 +43,7 @@ Candidates select_candidates(const State& state, const FeatureDatabase& db, doub
 VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_frame,
                                 const VisualUpdateOptions& options) {
   VisualUpdateStats stats;
+  StageTimer timer;
   const int cam = options.points.measurement.camera_id;
   const Candidates c = select_candidates(state, db, t_frame, options);
 
@@ -49,12 +51,18 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
   std::vector<TrackId> used;
   for (const FeatureTrack* t : c.msckf) used.push_back(t->id);
   db.remove_tracks(used);
+  stats.msckf_ms = timer.lap_ms();
 
   stats.slam = slam_update(state, db, t_frame, options.points);
   std::vector<std::uint64_t> lost;
   for (const auto& [id, point] : state.slam_points) {
     const FeatureTrack* track = db.find(id);
-    if (track == nullptr || track->at(t_frame, cam) == nullptr) lost.push_back(id);
+    if (track == nullptr || track->at(t_frame, cam) == nullptr) {
+      lost.push_back(id);
+    } else if (point.updates >= options.max_slam_updates) {
+      lost.push_back(id);  // its track restarts as a new one from the next frame on
+      ++stats.slam_retired;
+    }
   }
   for (std::uint64_t id : lost) remove_point(state, id);
   db.remove_tracks(lost);
@@ -68,6 +76,7 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
       db.remove_tracks({id});
     }
   }
+  stats.slam_ms = timer.lap_ms();
 
   while (static_cast<int>(state.camera_clones.size()) > options.max_clones) {
     const double t_oldest = state.camera_clones.begin()->first;
@@ -79,6 +88,7 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
   if (!state.camera_clones.empty()) {
     db.remove_measurements_older_than(state.camera_clones.begin()->first);
   }
+  stats.marginalization_ms = timer.lap_ms();
   return stats;
 }
 

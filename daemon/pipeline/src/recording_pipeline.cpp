@@ -47,6 +47,7 @@ void RecordingPipeline::on_frame(const CameraFrame& frame) {
   const auto features = camera_->track(frame);
   const double t1 = thread_cpu_seconds();
   if (!features) return;
+  if (tracking_sink_) tracking_sink_(features->t_cam, 1e3 * (t1 - t0));
   const estimator::FeedResult r = estimator_->feed_camera(*features);
   if (estimator_->initialized()) times_.track.push_back(t1 - t0);
   if (!r.visual.empty()) times_.update.push_back(thread_cpu_seconds() - t1);

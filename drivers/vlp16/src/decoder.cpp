@@ -11,7 +11,6 @@ namespace licd::vlp16 {
 namespace {
 
 constexpr double kRadPerTick = std::numbers::pi / 18000.0;
-constexpr std::int32_t kSequencePeriodNs = 55'296;
 constexpr int kMaxRotatedAdvance = 300;  // 3 deg: the series below stays exact to ~1e-11
 
 // sin and cos of the small in-block azimuth advance (< ~3 deg): a 5th/4th order series is
@@ -45,6 +44,42 @@ void block_sincos(int azimuth_cdeg, int& previous_cdeg, double& c, double& s) {
     c = c1;
   }
   previous_cdeg = azimuth_cdeg;
+}
+
+// Pass 1 of a block, branch-free over all 32 channels: point and azimuth per channel. Cloned
+// for AVX2 (4 doubles per operation instead of SSE2's 2) and picked at load time; no FMA, so
+// every clone gives bit-identical results.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define LICD_VLP16_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define LICD_VLP16_CLONES
+#endif
+struct BlockPoints {
+  alignas(32) std::array<double, kChannelsPerBlock> x, y, z, d, azimuth;
+};
+struct BlockGeometry {
+  const double* __restrict cos_elevation;
+  const double* __restrict sin_elevation;
+  const double* __restrict vertical_offset_m;
+  const double* __restrict cos_d;  // of each channel's azimuth advance within the block
+  const double* __restrict sin_d;
+  const double* __restrict block_fraction;
+};
+LICD_VLP16_CLONES void block_points(const std::uint16_t* __restrict distance_2mm,
+                                    const BlockGeometry& g, double cos0, double sin0,
+                                    double azimuth0_deg, double gap_deg,
+                                    BlockPoints& __restrict out) {
+  for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
+    const double cos_a = cos0 * g.cos_d[c] - sin0 * g.sin_d[c];  // cos(alpha0 + delta)
+    const double sin_a = sin0 * g.cos_d[c] + cos0 * g.sin_d[c];  // sin(alpha0 + delta)
+    const double d = distance_2mm[c] * kDistanceUnitM;
+    const double xy = d * g.cos_elevation[c];
+    out.d[c] = d;
+    out.x[c] = xy * cos_a;
+    out.y[c] = -xy * sin_a;
+    out.z[c] = d * g.sin_elevation[c] + g.vertical_offset_m[c];
+    out.azimuth[c] = azimuth0_deg + gap_deg * g.block_fraction[c];  // wrapped in pass 2
+  }
 }
 
 }  // namespace
@@ -94,8 +129,22 @@ PacketDecoder::PacketDecoder(DecoderConfig config) : config_(std::move(config)) 
   for (int c = 0; c < kChannelsPerBlock; ++c) {
     block_fraction_[static_cast<std::size_t>(c)] =
         firing_offset_us(ReturnMode::Strongest, 0, c) / kBlockPeriodUs;
-    channel_offset_ns_[static_cast<std::size_t>(c)] =
-        static_cast<std::int32_t>(std::lround(firing_offset_us(ReturnMode::Strongest, 0, c) * 1e3));
+  }
+  // Ring order is the same for both models.
+  const ChannelTable& rings = channels_[static_cast<std::size_t>(Model::Vlp16)];
+  for (int dual = 0; dual < 2; ++dual) {
+    const ReturnMode mode = dual ? ReturnMode::Dual : ReturnMode::Strongest;
+    for (int b = 0; b < kBlocksPerPacket; ++b) {
+      for (int c = 0; c < kChannelsPerBlock; ++c) {
+        Firing& f = firings_[static_cast<std::size_t>(dual)]
+                            [static_cast<std::size_t>(b * kChannelsPerBlock + c)];
+        f.time_offset_ns = static_cast<std::int32_t>(std::lround(firing_offset_us(mode, b, c) * 1e3));
+        f.block = static_cast<std::uint8_t>(b);
+        f.channel = static_cast<std::uint8_t>(c);
+        f.laser = static_cast<std::uint8_t>(c % kLasers);
+        f.ring = rings.ring[static_cast<std::size_t>(c)];
+      }
+    }
   }
   advance_rotation_ = &advance_rotations(block_fraction_);
 }
@@ -127,18 +176,14 @@ Model PacketDecoder::resolve_model(std::uint8_t product_id) {
 // Azimuth advance from this block (pair) to the next, in ticks; the last block(s) reuse the
 // previous advance, as the manual prescribes.
 int PacketDecoder::block_gap_cdeg(const RawDataPacket& packet, int block, int step,
-                                  int& last_gap) {
+                                  int& last_gap) const {
   const int next = block + step;
   if (next < kBlocksPerPacket) {
     const int a0 = packet.blocks[static_cast<std::size_t>(block)].azimuth_cdeg;
     const int a1 = packet.blocks[static_cast<std::size_t>(next)].azimuth_cdeg;
     last_gap = forward_ticks(a0, a1);
   }
-  if (last_gap > config_.max_block_azimuth_gap_cdeg) {
-    ++stats_.azimuth_gap_anomalies;
-    return 0;
-  }
-  return last_gap;
+  return last_gap > config_.max_block_azimuth_gap_cdeg ? 0 : last_gap;
 }
 
 // Dual-return selection for a return with a non-zero distance.
@@ -162,59 +207,38 @@ bool PacketDecoder::keep_return(const RawDataPacket& packet, int block, int chan
   return false;
 }
 
+template <class Sink>
 void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
                                  const ChannelTable& table, double cos0, double sin0,
-                                 DecodedPacket& out) const {
+                                 Sink& sink) const {
   const RawBlock& raw = packet.blocks[static_cast<std::size_t>(block)];
   const AdvanceRotation& rot = (*advance_rotation_)[static_cast<std::size_t>(gap_cdeg)];
-  // Pass 1, branch-free over all 32 channels (vectorizes): point and azimuth.
-  // Every element is written below: no value-initialization (it showed up as rep stos).
-  alignas(16) std::array<double, kChannelsPerBlock> x, y, z, d, azimuth;
-  const double azimuth0_deg = raw.azimuth_cdeg * 0.01;
-  const double gap_deg = gap_cdeg * 0.01;
-  for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
-    const double cos_a = cos0 * rot.cos_d[c] - sin0 * rot.sin_d[c];  // cos(alpha0 + delta)
-    const double sin_a = sin0 * rot.cos_d[c] + cos0 * rot.sin_d[c];  // sin(alpha0 + delta)
-    d[c] = raw.distance_2mm[c] * kDistanceUnitM;
-    const double xy = d[c] * table.cos_elevation[c];
-    x[c] = xy * cos_a;
-    y[c] = -xy * sin_a;
-    z[c] = d[c] * table.sin_elevation[c] + table.vertical_offset_m[c];
-    azimuth[c] = azimuth0_deg + gap_deg * block_fraction_[c];
-  }
-  // Pass 2: keep the returns (distance > 0, dual-return selection), packed in order.
+  // Every element is written by block_points: no value-initialization (it showed up as rep stos).
+  BlockPoints pts;
+  const BlockGeometry geometry{table.cos_elevation.data(), table.sin_elevation.data(),
+                               table.vertical_offset_m.data(), rot.cos_d.data(),
+                               rot.sin_d.data(), block_fraction_.data()};
+  block_points(raw.distance_2mm.data(), geometry, cos0, sin0, raw.azimuth_cdeg * 0.01,
+               gap_cdeg * 0.01, pts);
+  // Pass 2: keep the returns (distance > 0, dual-return selection), in order.
   const bool dual = packet.return_mode == ReturnMode::Dual;
-  // firing_offset_us(mode, block, 0) in whole nanoseconds (55.296 us per sequence).
-  const std::int32_t block_time_ns = (dual ? block - block % 2 : 2 * block) * kSequencePeriodNs;
   const bool last_return = packet.return_mode == ReturnMode::Last || (dual && block % 2 == 0);
-  std::size_t n = out.count;
+  const Firing* firing = &firings_[dual ? 1 : 0][static_cast<std::size_t>(block * kChannelsPerBlock)];
   for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
-    if (raw.distance_2mm[c] == 0) continue;
-    if (dual && !keep_return(packet, block, static_cast<int>(c))) continue;
-    DecodedReturn& r = out.returns[n++];
-    r.x = x[c];
-    r.y = y[c];
-    r.z = z[c];
-    r.time_offset_ns = block_time_ns + channel_offset_ns_[c];
-    r.azimuth_deg = azimuth[c] >= 360.0 ? azimuth[c] - 360.0 : azimuth[c];
-    r.distance_m = d[c];
-    r.block = static_cast<std::uint8_t>(block);
-    r.channel = static_cast<std::uint8_t>(c);
-    r.laser = static_cast<std::uint8_t>(c % kLasers);
-    r.ring = table.ring[c];
-    r.reflectivity = raw.reflectivity[c];
-    r.last_return = last_return;
+    const bool keep = raw.distance_2mm[c] != 0 &&
+                      (!dual || keep_return(packet, block, static_cast<int>(c)));
+    const double azimuth = pts.azimuth[c] >= 360.0 ? pts.azimuth[c] - 360.0 : pts.azimuth[c];
+    sink(keep, pts.x[c], pts.y[c], pts.z[c], azimuth, pts.d[c], firing[c], raw.reflectivity[c],
+         last_return);
   }
-  out.count = n;
 }
 
-void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
-  out.timestamp_us = packet.timestamp_us;
-  out.return_mode = packet.return_mode;
-  out.product_id = packet.product_id;
-  out.model = resolve_model(packet.product_id);
-  out.count = 0;
-  const ChannelTable& table = channels_[static_cast<std::size_t>(out.model)];
+// Blocks in order with their azimuth sin/cos and advance; gaps beyond the limit count as
+// anomalies (decoded without interpolation).
+template <class Sink>
+void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink,
+                                  BlockBounds* bounds) {
+  const ChannelTable& table = channels_[static_cast<std::size_t>(model)];
   // In dual mode blocks 2k and 2k+1 share one azimuth; the advance spans a pair.
   const int step = packet.return_mode == ReturnMode::Dual ? 2 : 1;
   int last_gap = 0;
@@ -222,12 +246,84 @@ void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
   int previous_azimuth = -1;
   for (int b = 0; b < kBlocksPerPacket; ++b) {
     const int gap = block_gap_cdeg(packet, b, step, last_gap);
+    if (last_gap > config_.max_block_azimuth_gap_cdeg) ++stats_.azimuth_gap_anomalies;
     block_sincos(packet.blocks[static_cast<std::size_t>(b)].azimuth_cdeg, previous_azimuth, cos0,
                  sin0);
-    decode_block(packet, b, gap, table, cos0, sin0, out);
+    decode_block(packet, b, gap, table, cos0, sin0, sink);
+    if (bounds) set_bounds(packet, b, gap, *bounds);
   }
   ++stats_.packets;
-  stats_.returns += out.count;
+}
+
+void PacketDecoder::set_bounds(const RawDataPacket& packet, int block, int gap_cdeg,
+                               BlockBounds& out) const {
+  const auto i = static_cast<std::size_t>(block);
+  out.azimuth_deg[i] = packet.blocks[i].azimuth_cdeg * 0.01;
+  out.advance_deg[i] = gap_cdeg * 0.01 * block_fraction_[kChannelsPerBlock - 1];
+}
+
+void PacketDecoder::block_bounds(const RawDataPacket& packet, BlockBounds& out) const {
+  const int step = packet.return_mode == ReturnMode::Dual ? 2 : 1;
+  int last_gap = 0;
+  for (int b = 0; b < kBlocksPerPacket; ++b) {
+    set_bounds(packet, b, block_gap_cdeg(packet, b, step, last_gap), out);
+  }
+}
+
+void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
+  out.timestamp_us = packet.timestamp_us;
+  out.return_mode = packet.return_mode;
+  out.product_id = packet.product_id;
+  out.model = resolve_model(packet.product_id);
+  // Every slot is written and the count advances by the verdict: no branch on the data
+  // (real sweeps have many empty returns, in no predictable pattern).
+  std::size_t n = 0;
+  auto sink = [&](bool keep, double x, double y, double z, double azimuth, double d,
+                  const Firing& f, std::uint8_t reflectivity, bool last_return) {
+    DecodedReturn& r = out.returns[n];
+    r.x = x;
+    r.y = y;
+    r.z = z;
+    r.azimuth_deg = azimuth;
+    r.distance_m = d;
+    r.time_offset_ns = f.time_offset_ns;  // adjacent fields: one move
+    r.block = f.block;
+    r.channel = f.channel;
+    r.laser = f.laser;
+    r.ring = f.ring;
+    r.reflectivity = reflectivity;
+    r.last_return = last_return;
+    n += keep ? 1 : 0;
+  };
+  decode_blocks(packet, out.model, sink, &out.bounds);
+  out.count = n;
+  stats_.returns += n;
+}
+
+AppendedPoints PacketDecoder::decode_points(const RawDataPacket& packet,
+                                            std::int64_t time_base_ns,
+                                            std::vector<LidarPoint>& points) {
+  AppendedPoints appended;
+  // Written through a plain pointer: stores of the byte fields through the vector would make
+  // the compiler reload its end pointer after each. Sized for the whole packet, trimmed after.
+  const std::size_t size_before = points.size();
+  points.resize(size_before + kReturnsPerPacket);
+  LidarPoint* out = points.data() + size_before;
+  std::size_t n = 0;
+  auto sink = [&](bool keep, double x, double y, double z, double azimuth, double d,
+                  const Firing& f, std::uint8_t reflectivity, bool) {
+    fill_lidar_point(out[n], x, y, z, time_base_ns + f.time_offset_ns, azimuth, d, reflectivity,
+                     f.ring);
+    if (!keep) return;
+    ++n;
+    appended.last_time_offset_ns = f.time_offset_ns;
+    appended.last_azimuth_deg = azimuth;
+  };
+  decode_blocks(packet, resolve_model(packet.product_id), sink, nullptr);
+  points.resize(size_before + n);
+  appended.count = n;
+  stats_.returns += appended.count;
+  return appended;
 }
 
 }  // namespace licd::vlp16

@@ -28,6 +28,7 @@ double thread_cpu_seconds();
 class RecordingPipeline {
  public:
   using ResultSink = std::function<void(const estimator::FeedResult&)>;
+  using TrackingSink = std::function<void(double t_cam, double tracking_ms)>;  // per tracked frame
   // config.camera / config.lidar enabled: those streams are used (the recording must have
   // them; throws std::runtime_error otherwise). Sets the camera's focal length from the
   // recording's calibration.
@@ -35,6 +36,8 @@ class RecordingPipeline {
   ~RecordingPipeline();
 
   void run(const ResultSink& sink);  // the whole recording
+  // Called with the KLT front end's thread CPU time of every tracked frame, before it is fed.
+  void set_tracking_sink(TrackingSink sink) { tracking_sink_ = std::move(sink); }
 
   const estimator::Estimator& estimator() const { return *estimator_; }
   const estimator::EstimatorConfig& config() const { return config_; }
@@ -51,6 +54,7 @@ class RecordingPipeline {
   std::unique_ptr<CameraFrontEnd> camera_;
   std::unique_ptr<RecordingDecoder> decoder_;
   const ResultSink* sink_ = nullptr;  // valid during run()
+  TrackingSink tracking_sink_;
   StageTimes times_;
 };
 
