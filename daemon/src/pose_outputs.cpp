@@ -192,6 +192,7 @@ void OutputThreads::pose_loop() {
     if (skipped < 0x80000000u) coalesced_.fetch_add(skipped, std::memory_order_relaxed);
     last_sequence = pose->sequence;
     outputs_.publish(*pose, monotonic_now_ns());
+    if (pose->ingest_ns > 0) ingest_to_send_.add(monotonic_now_ns() - pose->ingest_ns);
     published_.fetch_add(1, std::memory_order_relaxed);
   }
 }
@@ -209,6 +210,7 @@ void OutputThreads::can_loop() {
 void OutputThreads::register_status(StatusBoard& board) {
   board.add_counter("outputs", "published", &published_);
   board.add_counter("outputs", "coalesced", &coalesced_);
+  register_latency_status(board, "latency.imu_to_send", &ingest_to_send_);
 }
 
 }  // namespace licd::daemon
