@@ -202,7 +202,14 @@ TEST(Vlp16Sweep, DriverDirectPathEqualsDecodeThenAssemble) {
   Harness h;
   h.feed_all(packets);
   std::vector<LidarSweep> direct;
-  Vlp16Driver driver({}, [&](LidarSweep&& s) { direct.push_back(std::move(s)); });
+  // The consumer hands each buffer back scribbled over: stale slots must all be overwritten.
+  Vlp16Driver* self = nullptr;
+  Vlp16Driver driver({}, [&](LidarSweep&& s) {
+    direct.push_back(s);
+    for (LidarPoint& p : s.points) p = LidarPoint{-1, -1, -1, -1, -1, -1, 255, 255};
+    self->recycle(std::move(s.points));
+  });
+  self = &driver;
   for (const auto& p : packets) {
     const auto bytes = test::encode(p);
     driver.on_datagram(Datagram{bytes, 0, 0, kDataPort});

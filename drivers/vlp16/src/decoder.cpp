@@ -302,13 +302,9 @@ void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
 
 AppendedPoints PacketDecoder::decode_points(const RawDataPacket& packet,
                                             std::int64_t time_base_ns,
-                                            std::vector<LidarPoint>& points) {
+                                            LidarPoint* out) {
   AppendedPoints appended;
-  // Written through a plain pointer: stores of the byte fields through the vector would make
-  // the compiler reload its end pointer after each. Sized for the whole packet, trimmed after.
-  const std::size_t size_before = points.size();
-  points.resize(size_before + kReturnsPerPacket);
-  LidarPoint* out = points.data() + size_before;
+  // Every slot is written, the count advances by the verdict (as in decode()).
   std::size_t n = 0;
   auto sink = [&](bool keep, double x, double y, double z, double azimuth, double d,
                   const Firing& f, std::uint8_t reflectivity, bool) {
@@ -320,7 +316,6 @@ AppendedPoints PacketDecoder::decode_points(const RawDataPacket& packet,
     appended.last_azimuth_deg = azimuth;
   };
   decode_blocks(packet, resolve_model(packet.product_id), sink, nullptr);
-  points.resize(size_before + n);
   appended.count = n;
   stats_.returns += appended.count;
   return appended;

@@ -48,7 +48,7 @@ void Vlp16Driver::on_data(const Datagram& datagram) {
     case SweepAssembler::Placement::Uncut: {
       // Most packets: straight from the wire into the sweep, no DecodedReturns in between.
       const AppendedPoints appended = decoder_.decode_points(
-          raw_, assembler_.uncut_time_base_ns(t_ns), assembler_.uncut_points());
+          raw_, assembler_.uncut_time_base_ns(t_ns), assembler_.uncut_slots());
       assembler_.end_uncut(appended, t_ns);
       break;
     }

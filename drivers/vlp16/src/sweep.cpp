@@ -65,10 +65,11 @@ void SweepAssembler::start(Building& b, std::int64_t stamp_ns, std::int64_t arri
     points = std::move(spare_points_.back());
     spare_points_.pop_back();
   }
-  points.clear();
+  // Not cleared: its elements become the sweep's slots (see Building).
   points.reserve(std::max(config_.reserve_points, last_sweep_size_ + last_sweep_size_ / 8));
   b.sweep = LidarSweep{};
   b.sweep.points = std::move(points);
+  b.count = 0;
   b.sweep.stamp.sensor_ns = stamp_ns;
   b.sweep.stamp.arrival_ns = arrival_ns;
   b.sweep.stamp.host_ns = stamp_ns + b.host_minus_sensor_ns;
@@ -83,14 +84,22 @@ void SweepAssembler::recycle(std::vector<LidarPoint>&& points) {
   }
 }
 
+// n writable points after the sweep's: grows the buffer only past its stale slots.
+LidarPoint* SweepAssembler::slots(Building& b, std::size_t n) {
+  std::vector<LidarPoint>& points = b.sweep.points;
+  if (points.size() < b.count + n) points.resize(b.count + n);
+  return points.data() + b.count;
+}
+
 void SweepAssembler::push(Building& b, const DecodedReturn& r, std::int64_t t_ns) {
   if (t_ns < b.sweep.stamp.sensor_ns) {
     ++stats_.returns_unplaced;  // a negative time offset would corrupt deskewing
     return;
   }
   // Filled in place: building it on the stack and copying it in stalls store forwarding.
-  fill_lidar_point(b.sweep.points.emplace_back(), r.x, r.y, r.z, t_ns - b.sweep.stamp.sensor_ns,
-                   r.azimuth_deg, r.distance_m, r.reflectivity, r.ring);
+  fill_lidar_point(*slots(b, 1), r.x, r.y, r.z, t_ns - b.sweep.stamp.sensor_ns, r.azimuth_deg,
+                   r.distance_m, r.reflectivity, r.ring);
+  ++b.count;
   b.got_points_from_packet = true;
 }
 
@@ -103,7 +112,8 @@ void SweepAssembler::deliver(Building& b) {
   }
   ++stats_.sweeps;
   if (b.sweep.has_gap()) ++stats_.sweeps_with_gap;
-  last_sweep_size_ = b.sweep.points.size();
+  b.sweep.points.resize(b.count);  // drops the stale slots; shrinking writes nothing
+  last_sweep_size_ = b.count;
   if (on_sweep_) on_sweep_(std::move(b.sweep));
 }
 
@@ -145,11 +155,11 @@ void SweepAssembler::append_uncut(const DecodedPacket& packet, std::int64_t pack
     end_uncut({}, packet_sensor_ns);
     return;
   }
-  std::vector<LidarPoint>& points = current_.sweep.points;
+  LidarPoint* out = uncut_slots();
   const std::int64_t base_ns = uncut_time_base_ns(packet_sensor_ns);
   for (const DecodedReturn& r : packet.view()) {
-    fill_lidar_point(points.emplace_back(), r.x, r.y, r.z, base_ns + r.time_offset_ns,
-                     r.azimuth_deg, r.distance_m, r.reflectivity, r.ring);
+    fill_lidar_point(*out++, r.x, r.y, r.z, base_ns + r.time_offset_ns, r.azimuth_deg,
+                     r.distance_m, r.reflectivity, r.ring);
   }
   const DecodedReturn& last = packet.returns[packet.count - 1];
   end_uncut(AppendedPoints{packet.count, last.time_offset_ns, last.azimuth_deg}, packet_sensor_ns);
@@ -209,6 +219,7 @@ SweepAssembler::Placement SweepAssembler::begin(ReturnMode mode, const BlockBoun
 
 void SweepAssembler::end_uncut(const AppendedPoints& appended, std::int64_t packet_sensor_ns) {
   ++current_.sweep.packets;
+  current_.count += appended.count;
   if (appended.count == 0) return;
   newest_return_ns_ = packet_sensor_ns + appended.last_time_offset_ns;
   double rel = appended.last_azimuth_deg - cut_deg_;
@@ -247,7 +258,7 @@ void SweepAssembler::begin_at_cut(std::int64_t t_ns, std::int64_t arrival_ns,
     if (finished_.got_points_from_packet) ++finished_.sweep.packets;
     deliver(finished_);
   }
-  if (current_.sweep.points.empty()) {
+  if (current_.count == 0) {
     // Nothing before the cut in this sweep (it began with this packet): it starts here.
     current_.deliverable = true;
     current_.sweep.stamp.sensor_ns = t_ns;

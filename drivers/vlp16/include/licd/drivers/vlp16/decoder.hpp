@@ -106,10 +106,11 @@ class PacketDecoder {
   void decode(const RawDataPacket& packet, DecodedPacket& out);
   // The block bounds decode() reports, without decoding (anomalies are counted by decoding).
   void block_bounds(const RawDataPacket& packet, BlockBounds& out) const;
-  // Single- and last-return packets only: appends the returns straight to a sweep, with
-  // time_offset_s = (time_base_ns + firing offset) * 1e-9; same points as decode() gives.
+  // Single- and last-return packets only: writes the returns straight into a sweep's slots
+  // (room for kReturnsPerPacket), with time_offset_s = (time_base_ns + firing offset) * 1e-9;
+  // same points as decode() gives.
   AppendedPoints decode_points(const RawDataPacket& packet, std::int64_t time_base_ns,
-                               std::vector<LidarPoint>& points);
+                               LidarPoint* out);
   const DecoderStats& stats() const { return stats_; }
 
  private:

@@ -94,12 +94,14 @@ class SweepAssembler {
 
   // The same in two steps, so that a packet without the cut goes straight from the wire into
   // the sweep (PacketDecoder::decode_points) without DecodedReturns:
-  //   switch (begin(...)) { Dropped: nothing; Uncut: decode_points into uncut_points() from
+  //   switch (begin(...)) { Dropped: nothing; Uncut: decode_points into uncut_slots() from
   //   uncut_time_base_ns(), then end_uncut(); PerReturn: decode, then place(). }
   enum class Placement { Dropped, Uncut, PerReturn };
   Placement begin(ReturnMode mode, const BlockBounds& bounds, std::int64_t packet_sensor_ns,
                   std::int64_t arrival_ns);
-  std::vector<LidarPoint>& uncut_points() { return current_.sweep.points; }
+  // Room for one packet's returns after the points of the sweep in progress (not
+  // zero-filled: slots left from a recycled buffer are overwritten); end_uncut() keeps them.
+  LidarPoint* uncut_slots() { return slots(current_, kReturnsPerPacket); }
   std::int64_t uncut_time_base_ns(std::int64_t packet_sensor_ns) const {
     return packet_sensor_ns - current_.sweep.stamp.sensor_ns;
   }
@@ -114,7 +116,11 @@ class SweepAssembler {
 
  private:
   struct Building {
+    // sweep.points is kept at least `count` long while building, and trimmed to it when
+    // delivered: points past `count` are stale slots, overwritten rather than zero-filled
+    // (value-initializing ~10 KB per packet cost ~0.2 us).
     LidarSweep sweep;
+    std::size_t count = 0;  // points of the sweep so far
     std::int64_t host_minus_sensor_ns = 0;
     bool active = false;
     bool deliverable = false;  // began at the cut or after a counted gap
@@ -122,6 +128,7 @@ class SweepAssembler {
   };
 
   void start(Building& b, std::int64_t stamp_ns, std::int64_t arrival_ns, bool deliverable);
+  static LidarPoint* slots(Building& b, std::size_t n);
   void push(Building& b, const DecodedReturn& r, std::int64_t t_ns);
   void deliver(Building& b);
   bool crosses_cut(const DecodedReturn& r, std::int64_t t_ns);
