@@ -123,6 +123,21 @@ void encode_position_packet(const RawPositionPacket& packet,
   }
 }
 
+namespace {
+// The 32 (distance, reflectivity) triplets of a block, de-interleaved. Cloned for AVX2: the
+// byte shuffles vectorize there (scalar, this copy was ~0.2 us of a packet).
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+__attribute__((target_clones("avx2", "default")))
+#endif
+void copy_returns(const std::uint8_t* __restrict p, std::uint16_t* __restrict distance_2mm,
+                  std::uint8_t* __restrict reflectivity) {
+  for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
+    distance_2mm[c] = static_cast<std::uint16_t>(p[3 * c] | (p[3 * c + 1] << 8));
+    reflectivity[c] = p[3 * c + 2];
+  }
+}
+}  // namespace
+
 ParseStatus parse_data_packet(std::span<const std::uint8_t> payload, RawDataPacket& out) {
   if (payload.size() != kDataPacketSize) return ParseStatus::WrongSize;
   const std::uint8_t* bytes = payload.data();
@@ -138,12 +153,8 @@ ParseStatus parse_data_packet(std::span<const std::uint8_t> payload, RawDataPack
 
   for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
     const std::uint8_t* p = bytes + b * kBlockSize;
-    RawBlock& block = out.blocks[b];
-    block.azimuth_cdeg = read_u16(p + 2);
-    for (std::size_t c = 0; c < kChannelsPerBlock; ++c) {
-      block.distance_2mm[c] = read_u16(p + 4 + 3 * c);
-      block.reflectivity[c] = p[4 + 3 * c + 2];
-    }
+    out.blocks[b].azimuth_cdeg = read_u16(p + 2);
+    copy_returns(p + 4, out.blocks[b].distance_2mm.data(), out.blocks[b].reflectivity.data());
   }
   out.timestamp_us = timestamp_us;
   out.return_mode = static_cast<ReturnMode>(bytes[kReturnModeOffset]);
