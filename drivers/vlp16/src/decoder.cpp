@@ -207,8 +207,10 @@ bool PacketDecoder::keep_return(const RawDataPacket& packet, int block, int chan
   return false;
 }
 
+// Inlined into each caller: the sink's count and output pointer then stay in registers
+// (out of line, every byte store of a point could alias them, forcing reloads per return).
 template <class Sink>
-void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
+[[gnu::always_inline]] inline void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
                                  const ChannelTable& table, double cos0, double sin0,
                                  Sink& sink) const {
   const RawBlock& raw = packet.blocks[static_cast<std::size_t>(block)];
@@ -236,7 +238,7 @@ void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap
 // Blocks in order with their azimuth sin/cos and advance; gaps beyond the limit count as
 // anomalies (decoded without interpolation).
 template <class Sink>
-void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink,
+[[gnu::always_inline]] inline void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink,
                                   BlockBounds* bounds) {
   const ChannelTable& table = channels_[static_cast<std::size_t>(model)];
   // In dual mode blocks 2k and 2k+1 share one azimuth; the advance spans a pair.
