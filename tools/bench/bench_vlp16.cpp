@@ -1,8 +1,8 @@
 // VLP-16 packet -> points throughput. Goal: >= 1000 x the sensor's 754 packets/s on one core
 // (754,000 packets/s, i.e. <= 1.326 us per packet of 384 returns), with no heap allocation
-// per packet in steady state. Measured (2.6 GHz Xeon, 2 shared vCPUs, medians of 9, CPU time):
-// parse+decode 1.33 us (996x, was 1.67), dual 1.92 us, whole driver to sweep points 1.87 us
-// (708x, was 3.1); 0 allocations per packet on both paths.
+// per packet in steady state. Measured (2.6 GHz Xeon, 2 shared vCPUs, loaded, medians of 9,
+// CPU time): parse+decode 1.11 us (1190x, was 1.30), dual 1.79 us, whole driver to sweep
+// points 1.54 us (860x, was 1.86); 0 allocations per packet on both paths.
 #include <benchmark/benchmark.h>
 
 #include <atomic>
