@@ -207,8 +207,10 @@ bool PacketDecoder::keep_return(const RawDataPacket& packet, int block, int chan
   return false;
 }
 
+// Inlined into each caller: the sink's count and output pointer then stay in registers
+// (out of line, every byte store of a point could alias them, forcing reloads per return).
 template <class Sink>
-void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
+[[gnu::always_inline]] inline void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap_cdeg,
                                  const ChannelTable& table, double cos0, double sin0,
                                  Sink& sink) const {
   const RawBlock& raw = packet.blocks[static_cast<std::size_t>(block)];
@@ -236,7 +238,7 @@ void PacketDecoder::decode_block(const RawDataPacket& packet, int block, int gap
 // Blocks in order with their azimuth sin/cos and advance; gaps beyond the limit count as
 // anomalies (decoded without interpolation).
 template <class Sink>
-void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink,
+[[gnu::always_inline]] inline void PacketDecoder::decode_blocks(const RawDataPacket& packet, Model model, Sink& sink,
                                   BlockBounds* bounds) {
   const ChannelTable& table = channels_[static_cast<std::size_t>(model)];
   // In dual mode blocks 2k and 2k+1 share one azimuth; the advance spans a pair.
@@ -302,13 +304,9 @@ void PacketDecoder::decode(const RawDataPacket& packet, DecodedPacket& out) {
 
 AppendedPoints PacketDecoder::decode_points(const RawDataPacket& packet,
                                             std::int64_t time_base_ns,
-                                            std::vector<LidarPoint>& points) {
+                                            LidarPoint* out) {
   AppendedPoints appended;
-  // Written through a plain pointer: stores of the byte fields through the vector would make
-  // the compiler reload its end pointer after each. Sized for the whole packet, trimmed after.
-  const std::size_t size_before = points.size();
-  points.resize(size_before + kReturnsPerPacket);
-  LidarPoint* out = points.data() + size_before;
+  // Every slot is written, the count advances by the verdict (as in decode()).
   std::size_t n = 0;
   auto sink = [&](bool keep, double x, double y, double z, double azimuth, double d,
                   const Firing& f, std::uint8_t reflectivity, bool) {
@@ -320,7 +318,6 @@ AppendedPoints PacketDecoder::decode_points(const RawDataPacket& packet,
     appended.last_azimuth_deg = azimuth;
   };
   decode_blocks(packet, resolve_model(packet.product_id), sink, nullptr);
-  points.resize(size_before + n);
   appended.count = n;
   stats_.returns += appended.count;
   return appended;
