@@ -277,8 +277,12 @@ TEST(LicdLive, XsensBytesThroughAPtyPairBecomePoses) {
     tty.flush();
     std::this_thread::sleep_until(t0 + std::chrono::microseconds(5000 * (k + 1)));
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  const auto json = status_json(dir / "status.sock");
+  // The last frames may still be in the pty or the queue on a loaded machine: poll, don't sleep.
+  auto json = status_json(dir / "status.sock");
+  for (int i = 0; i < 100 && json && status_value(*json, "imu", "samples") != "800"; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    json = status_json(dir / "status.sock");
+  }
   ASSERT_TRUE(json);
   EXPECT_EQ(status_value(*json, "imu", "samples"), "800") << *json;
   EXPECT_EQ(status_value(*json, "estimator", "state"), "tracking") << *json;
