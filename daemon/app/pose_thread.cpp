@@ -72,14 +72,17 @@ void PoseThread::on_sample(const Queued<ImuSample>& s) {
   if (last_ns_ != INT64_MIN && s.value.stamp.host_ns - last_ns_ > timeout_ns) {
     // The estimator thread re-initializes on the same gap: wait for its new filter.
     propagator_ = estimator::ImuPropagator(estimator_config_.imu, estimator_config_.imu_max_gap_s, false);
-    stale_reset_ = snap ? snap->reset_counter : 0;
+    resume_t_ = s.value.stamp.seconds();
   }
   last_ns_ = std::max(last_ns_, s.value.stamp.host_ns);
   if (!propagator_.feed({s.value.stamp.seconds(), s.value.w_m, s.value.a_m})) return;
   if (!snap || !snap->initialized) return;
-  if (stale_reset_) {
-    if (snap->reset_counter == *stale_reset_) return;
-    stale_reset_.reset();
+  if (resume_t_) {
+    // Not the reset_counter seen at the gap: the estimator thread may have reached the gap (and
+    // bumped it) first. The old filter never sees a sample after the gap (it ends more than the
+    // timeout before it), the new one only those: its time tells them apart in either order.
+    if (snap->t < *resume_t_ - 0.5 * config_.sensor_timeout_s) return;
+    resume_t_.reset();
   }
   publish(*snap, version != snapshot_version_, s);
   snapshot_version_ = version;

@@ -4,7 +4,7 @@
 // Estimator::imu_rate_pose does), then publishing the PoseRecord through the PoseChannel. It
 // never waits for the estimator thread, so an update running there (ms) does not hold the
 // poses back. After an IMU gap longer than the sensor timeout it publishes nothing until the
-// estimator thread's re-initialized filter (a higher reset_counter) has initialized.
+// estimator thread's re-initialized filter (its time past the gap) has initialized.
 #include <atomic>
 #include <cstdint>
 #include <optional>
@@ -47,7 +47,7 @@ class PoseThread {
   estimator::ImuPropagator propagator_;
   std::uint8_t enabled_mask_ = 0;
   std::int64_t last_ns_ = INT64_MIN;            // host stamp of the previous sample
-  std::optional<std::uint8_t> stale_reset_;     // after a gap: the reset_counter to wait past
+  std::optional<double> resume_t_;  // after a gap: its end (s); publish from a filter at or past it
   std::uint64_t lidar_seen_ = 0, camera_seen_ = 0;  // update counts in the previous record
   // The last prediction: from a new snapshot once, then one IMU interval per sample (the
   // filter may lag the IMU by a second under load: never re-integrate all of it per sample).

@@ -88,7 +88,7 @@ class PoseReceiver {
     ::close(fd_);
   }
   std::uint16_t port() const { return port_; }
-  // Stops receiving; afterwards the results may be read.
+  // Stops receiving once the socket holds nothing more; afterwards the results may be read.
   void finish() {
     stop_ = true;
     if (thread_.joinable()) thread_.join();
@@ -100,9 +100,12 @@ class PoseReceiver {
  private:
   void loop() {
     std::vector<std::uint8_t> buf(65536);
-    while (!stop_) {
+    for (;;) {
       const auto n = ::recv(fd_, buf.data(), buf.size(), 0);
-      if (n <= 0) continue;
+      if (n <= 0) {
+        if (stop_) break;  // finish(): only once the socket buffer is empty (the 100 ms timeout)
+        continue;
+      }
       const auto r = checker_.feed({buf.data(), static_cast<std::size_t>(n)});
       if (r.record) {
         poses_.push_back(*r.record);

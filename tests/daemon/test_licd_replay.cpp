@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <optional>
 #include <regex>
@@ -109,7 +110,9 @@ TEST(LicdReplay, StreamsImuRatePosesToAUdpSubscriber) {
   const fs::path dir = fresh_dir("licd_replay_stream");
   write_imu_recording(dir / "rec", {});
   PoseReceiver rx;
+  const auto wall_start = std::chrono::steady_clock::now();
   const int rc = replay_to(rx, kSimConfig, (dir / "rec").string(), "--speed 2", dir);
+  const double wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
   // licd reports how many poses it published; all of them must have arrived, valid and in order.
   std::smatch m;
@@ -121,20 +124,20 @@ TEST(LicdReplay, StreamsImuRatePosesToAUdpSubscriber) {
   EXPECT_EQ(rx.stats().invalid, 0u);
   EXPECT_EQ(rx.stats().out_of_order, 0u);
   // The output thread sends only the newest pose when it falls behind (coalesced, counted);
-  // every other pose arrives: the sequence gaps are exactly the coalesced ones.
-  EXPECT_EQ(rx.stats().valid + coalesced, published);
-  EXPECT_EQ(rx.stats().lost, coalesced);
-  // Measured 1-5 % on a loaded 2-core machine, up to 60 % at load average 12-14: the pose thread
-  // catches up on a backlog faster than the output thread wakes. Most must arrive.
-  EXPECT_LE(coalesced, published * 2 / 3);
-  // Rate: 200 Hz in estimate time, 400 /s on the wall clock at --speed 2.
+  // every other pose arrives: the sequence gaps (and the poses before the first one received)
+  // are exactly the coalesced ones, and the newest pose always goes out. How many coalesce
+  // depends on the load (1-5 % on a loaded 2-core machine, up to 60 % at load average 12-14):
+  // a throughput figure for tools/bench (bench_daemon_load), not for this test.
   const auto& poses = rx.poses();
-  ASSERT_GE(poses.size(), 2u);
+  ASSERT_GE(poses.size(), 50u);  // enough for the checks below to mean something
+  EXPECT_EQ(rx.stats().valid + coalesced, published);
+  EXPECT_EQ(rx.stats().lost + poses.front().sequence, coalesced);
+  EXPECT_EQ(poses.back().sequence + 1, published);
+  // Rate: 200 Hz in estimate time (every published pose has a sequence number, coalesced or not).
   const double span_s = static_cast<double>(poses.back().monotonic_ns - poses.front().monotonic_ns) * 1e-9;
   EXPECT_NEAR(static_cast<double>(poses.back().sequence - poses.front().sequence) / span_s, 200.0, 2.0);
-  const double wall_s = static_cast<double>(rx.arrivals_ns().back() - rx.arrivals_ns().front()) * 1e-9;
-  const double sent = static_cast<double>(poses.back().sequence - poses.front().sequence);  // + coalesced
-  EXPECT_NEAR(sent / wall_s, 400.0, 40.0);
+  // Paced at --speed 2: the 6 s recording takes at least 3 s (load can only make it longer).
+  EXPECT_GE(wall_s, 2.9);
   for (const auto& p : poses) {
     EXPECT_EQ(p.sensors & licd::daemon::kSensorImu, licd::daemon::kSensorImu);
     EXPECT_NE(p.status, licd::daemon::TrackingStatus::kLost);
