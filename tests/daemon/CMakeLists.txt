@@ -73,3 +73,11 @@ licd_add_test(test_licd_live SOURCES test_licd_live.cpp
 target_include_directories(test_licd_live PRIVATE ${PROJECT_SOURCE_DIR}/tests/vlp16)
 target_compile_definitions(test_licd_live PRIVATE LICD_EXE="$<TARGET_FILE:licd>")
 add_dependencies(test_licd_live licd)
+# Hardware in the loop (issue 6): lic-sim --live into licd's UDP socket and a socat pty pair,
+# poses checked against lic-sim's ground truth.
+if(TARGET lic-sim AND TARGET licd_eval)
+  licd_add_test(test_licd_hil SOURCES test_licd_hil.cpp
+    LIBS licd::daemon_support licd::outputs licd::recording licd::xsens licd::eval licd::toolkit)
+  target_compile_definitions(test_licd_hil PRIVATE LICD_EXE="$<TARGET_FILE:licd>" LICD_SIM_EXE="$<TARGET_FILE:lic-sim>")
+  add_dependencies(test_licd_hil licd lic-sim)
+endif()
