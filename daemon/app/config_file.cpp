@@ -25,14 +25,7 @@ bool is_daemon_config(const YAML::Node& root) {
 }  // namespace
 
 DaemonConfig load_licd_config(const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw config::ConfigError({{file, "cannot read the file"}});
-  } catch (const YAML::ParserException& e) {
-    throw config::ConfigError({{file, "YAML syntax error: " + e.msg + " at line " + std::to_string(e.mark.line + 1)}});
-  }
+  const YAML::Node root = load_yaml_file(file);
   if (is_daemon_config(root)) return parse_daemon_config(root);
   YAML::Node wrapped(YAML::NodeType::Map);
   wrapped["estimator"] = root;

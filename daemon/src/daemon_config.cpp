@@ -180,18 +180,18 @@ DaemonConfig parse_daemon_config(const YAML::Node& root) {
   return c;
 }
 
-DaemonConfig load_daemon_config(const std::string& file) {
-  YAML::Node root;
+YAML::Node load_yaml_file(const std::string& file) {
   try {
-    root = YAML::LoadFile(file);
+    return YAML::LoadFile(file);
   } catch (const YAML::BadFile&) {
     throw config::ConfigError({{file, "cannot read the file"}});
   } catch (const YAML::ParserException& e) {
     throw config::ConfigError({{file, "YAML syntax error: " + e.msg + " at line " +
                                           std::to_string(e.mark.line + 1)}});
   }
-  return parse_daemon_config(root);
 }
+
+DaemonConfig load_daemon_config(const std::string& file) { return parse_daemon_config(load_yaml_file(file)); }
 
 std::optional<HostPort> parse_host_port(const std::string& text) {
   const auto colon = text.rfind(':');

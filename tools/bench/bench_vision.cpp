@@ -7,11 +7,11 @@
 
 #include <algorithm>
 #include <chrono>
-#include <ctime>
 #include <vector>
 
 #include <opencv2/video/tracking.hpp>
 
+#include "licd/core/cpu_timer.hpp"
 #include "licd/vision/klt_tracker.hpp"
 #include "synthetic_scene.hpp"
 
@@ -55,13 +55,6 @@ std::size_t ping_pong(std::size_t i, std::size_t n) {
   return k < n ? k : period - k;
 }
 
-// CPU time of this thread: on a shared, loaded machine wall time also counts waiting.
-double thread_cpu_ms() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
-
 double percentile(std::vector<double> v, double q) {
   std::sort(v.begin(), v.end());
   return v[static_cast<std::size_t>(q * static_cast<double>(v.size() - 1))];
@@ -81,9 +74,9 @@ void BM_TrackFrame(benchmark::State& state) {
   double tracked = 0;
   for (auto _ : state) {
     const auto start = std::chrono::steady_clock::now();
-    const double cpu_start = thread_cpu_ms();
+    const double cpu_start = licd::thread_cpu_ms();  // CPU, not wall: the machine is shared
     const auto result = tracker.track(sequence[ping_pong(i++, sequence.size())], t, database);
-    cpu_ms.push_back(thread_cpu_ms() - cpu_start);
+    cpu_ms.push_back(licd::thread_cpu_ms() - cpu_start);
     ms.push_back(std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
                      .count());
     tracked += result.tracked;

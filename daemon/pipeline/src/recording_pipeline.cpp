@@ -1,16 +1,11 @@
 #include "licd/pipeline/recording_pipeline.hpp"
 
-#include <ctime>
-
+#include "licd/core/cpu_timer.hpp"
 #include "licd/vision/klt_tracker.hpp"
 
 namespace licd::pipeline {
 
-double thread_cpu_seconds() {
-  timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
-}
+double thread_cpu_seconds() { return 1e-3 * licd::thread_cpu_ms(); }
 
 RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, const std::filesystem::path& dir)
     : config_(std::move(config)), reader_(dir) {

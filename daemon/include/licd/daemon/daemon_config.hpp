@@ -119,7 +119,9 @@ struct DaemonConfig {
 
 // Throws config::ConfigError listing every problem.
 DaemonConfig parse_daemon_config(const YAML::Node& root);
-// Also reports unreadable files and YAML syntax errors as ConfigError (path = file name).
+// Reads a YAML file; unreadable files and syntax errors are ConfigError (path = file name).
+YAML::Node load_yaml_file(const std::string& file);
+// load_yaml_file + parse_daemon_config.
 DaemonConfig load_daemon_config(const std::string& file);
 
 // "HOST:PORT" or "[v6addr]:PORT" as given on the command line; nullopt if malformed.
