@@ -72,13 +72,19 @@ outputs:
       rate_hz: 50           # 1..400
   can: []                   # e.g. [{interface: can0, fd: false, cycle_ms: 20}]; frames: config/licd.dbc
 
-realtime:                   # needs CAP_SYS_NICE (see systemd/licd.service)
+realtime:                   # needs CAP_SYS_NICE + CAP_IPC_LOCK: systemd/licd-realtime.conf
   lock_memory: false        # mlockall: no page faults on the pose path
-  imu: {priority: 0, cpus: []}        # SCHED_FIFO priority 1..99; 0 = normal scheduling
+  # SCHED_FIFO priority 1..99 (0 = normal scheduling) and CPU affinity per thread. For the
+  # 1 ms IMU -> pose datagram goal on a loaded machine (docs/licd.md "Measured"), e.g.
+  # poses 30, imu 28, outputs 25, lidar 20, camera 2, estimator 1, lock_memory true
+  # (tools/bench/daemon_load_realtime.yaml): the latency path above everything, the estimator
+  # and the KLT tracker lowest, so their ms-long bursts never delay a pose.
+  poses: {priority: 0, cpus: []}      # IMU-rate poses; sends the UDP / MAVLink datagrams
+  imu: {priority: 0, cpus: []}        # IMU driver (the replay thread in a replay)
   lidar: {priority: 0, cpus: []}
-  camera: {priority: 0, cpus: []}
+  camera: {priority: 0, cpus: []}     # camera driver and tracker
   estimator: {priority: 0, cpus: []}
-  outputs: {priority: 0, cpus: []}
+  outputs: {priority: 0, cpus: []}    # CAN cycle
 
 status:
   socket: /run/licd/status.sock   # `licd status` asks here (Unix datagram socket)

@@ -151,8 +151,8 @@ int run_daemon(const AppOptions& o) {
     const estimator::EstimatorConfig estimator_config = estimator_config_for(config, intrinsics);
     SnapshotChannel snapshots;
     EstimatorLoop loop(config, estimator_config, queues, snapshots, heartbeat, o.trajectory_out);
-    PoseThread poses(config, estimator_config, queues, snapshots, channel, health);
-    OutputThreads output_threads(channel, *outputs, config.realtime.outputs);
+    PoseThread poses(config, estimator_config, queues, snapshots, channel, *outputs, health);
+    OutputThreads output_threads(channel, *outputs, config.realtime.outputs, PoseSending::kByPublisher);  // CAN
     std::unique_ptr<recording::Recorder> recorder;
     std::unique_ptr<LiveImu> imu;
     std::unique_ptr<LiveLidar> lidar;
@@ -236,8 +236,8 @@ int run_daemon(const AppOptions& o) {
                  static_cast<unsigned long long>(n.lidar_updates.load()),
                  static_cast<unsigned long long>(n.camera_updates.load()), static_cast<unsigned long long>(n.resets.load()),
                  static_cast<unsigned long long>(poses.poses_published()),
-                 static_cast<unsigned long long>(output_threads.coalesced()));
-    const LatencyHistogram& lat = output_threads.ingest_to_send();
+                 static_cast<unsigned long long>(poses.coalesced()));
+    const LatencyHistogram& lat = poses.ingest_to_send();
     std::fprintf(stderr, "<6>licd: latency IMU sample -> pose sent: %llu samples, p50 %.0f us, p99 %.0f us, max %.0f us\n",
                  static_cast<unsigned long long>(lat.count()), lat.quantile_us(0.5), lat.quantile_us(0.99), lat.max_us());
   } catch (const std::exception& e) {

@@ -70,8 +70,7 @@ LiveImu::LiveImu(const DaemonConfig& config, SensorQueues& queues, SensorHealth&
     source_.run(stop, [this](const xsens::MtData2Packet&, const std::optional<ImuSample>& s) {
       if (!s) return;
       health_.seen(monotonic_now_ns());
-      queues_.push_imu(queues_.tag(*s, s->stamp.arrival_ns));
-      queues_.wake();
+      queues_.push_imu(queues_.tag(*s, s->stamp.arrival_ns));  // wakes the pose thread first
     });
   });
 }
@@ -244,6 +243,7 @@ void ReplaySource::start() {
 // Each pass after the first is shifted by the recording's span plus 1 s: an IMU gap longer
 // than the sensor timeout, so the estimator re-initializes at the start of every pass.
 void ReplaySource::run(std::stop_token stop) {
+  log_realtime(apply_thread_realtime("replay", config_.realtime.imu));  // the IMU source here
   stop_ = stop;
   start_ns_ = monotonic_now_ns();
   std::int64_t offset_ns = 0, last_arrival_ns = INT64_MIN;

@@ -28,12 +28,13 @@ estimator::ImuState imu_state(const FilterSnapshot& s) {
 
 PoseThread::PoseThread(const DaemonConfig& config, const estimator::EstimatorConfig& estimator_config,
                        SensorQueues& queues, const SnapshotChannel& snapshots, PoseChannel& channel,
-                       SensorHealth& health)
+                       PoseOutputs& outputs, SensorHealth& health)
     : config_(config),
       estimator_config_(estimator_config),
       queues_(queues),
       snapshots_(snapshots),
       channel_(channel),
+      outputs_(outputs),
       health_(health),
       propagator_(estimator_config_.imu, estimator_config_.imu_max_gap_s, false),
       enabled_mask_(enabled_sensors(config)) {}
@@ -50,24 +51,60 @@ void PoseThread::stop(bool drain) {
 }
 
 void PoseThread::run() {
-  const std::string rt_error = apply_thread_realtime("poses", config_.realtime.estimator);
+  const std::string rt_error = apply_thread_realtime("poses", config_.realtime.poses);
   if (!rt_error.empty()) log_line(LogPriority::kWarning, rt_error);
   for (;;) {
     const std::uint32_t seen = queues_.pose_wake.ticket();
-    bool progressed = false;
-    Queued<ImuSample> s;
-    while (queues_.imu_poses.pop(s)) {
-      on_sample(s);
-      progressed = true;
-    }
+    const bool progressed = drain_batch();
     if (stop_.load(std::memory_order_acquire) && (!drain_.load(std::memory_order_acquire) || !progressed)) break;
     if (!progressed) queues_.pose_wake.wait(seen);
   }
 }
 
-void PoseThread::on_sample(const Queued<ImuSample>& s) {
-  const std::uint64_t version = snapshots_.version();
-  const std::optional<FilterSnapshot> snap = snapshots_.load();
+// Up to kMaxBatch queued samples, a record for each; only the newest record is sent. Normally
+// the batch is one sample (this thread wakes on every push).
+bool PoseThread::drain_batch() {
+  std::size_t taken = 0, records = 0;
+  std::optional<PoseRecord> newest;
+  Queued<ImuSample> s;
+  while (taken < kMaxBatch && queues_.imu_poses.pop(s)) {
+    ++taken;
+    if (auto rec = on_sample(s)) {
+      newest = *rec;
+      batch_ingest_ns_[records++] = s.ingest_ns;
+    }
+  }
+  if (newest) send(*newest, records);
+  return taken > 0;
+}
+
+// Latency of every sample of the batch: its ingest to the datagram that carries it.
+void PoseThread::send(const PoseRecord& rec, std::size_t samples) {
+  channel_.publish(rec);
+  const std::int64_t published_ns = monotonic_now_ns();
+  outputs_.publish(rec, published_ns);
+  const std::int64_t sent_ns = monotonic_now_ns();
+  for (std::size_t i = 0; i < samples; ++i) {
+    imu_to_pose_.add(published_ns - batch_ingest_ns_[i]);
+    imu_to_send_.add(sent_ns - batch_ingest_ns_[i]);
+  }
+  coalesced_.fetch_add(samples - 1, std::memory_order_relaxed);
+}
+
+// The newest complete snapshot; the previous one while the estimator thread is writing.
+const std::optional<FilterSnapshot>& PoseThread::snapshot() {
+  const std::uint64_t version = snapshots_.version();  // floor: a write in progress is not counted
+  if (version != snap_version_ || !snap_) {
+    if (auto fresh = snapshots_.try_load()) {
+      snap_ = *fresh;
+      snap_version_ = version;
+    }
+  }
+  return snap_;
+}
+
+std::optional<PoseRecord> PoseThread::on_sample(const Queued<ImuSample>& s) {
+  const std::optional<FilterSnapshot>& snap = snapshot();
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.sensor_timeout_s * 1e9);
   if (last_ns_ != INT64_MIN && s.value.stamp.host_ns - last_ns_ > timeout_ns) {
     // The estimator thread re-initializes on the same gap: wait for its new filter.
@@ -75,32 +112,49 @@ void PoseThread::on_sample(const Queued<ImuSample>& s) {
     resume_t_ = s.value.stamp.seconds();
   }
   last_ns_ = std::max(last_ns_, s.value.stamp.host_ns);
-  if (!propagator_.feed({s.value.stamp.seconds(), s.value.w_m, s.value.a_m})) return;
-  if (!snap || !snap->initialized) return;
+  if (!propagator_.feed({s.value.stamp.seconds(), s.value.w_m, s.value.a_m})) return std::nullopt;
+  if (!snap || !snap->initialized) return std::nullopt;
   if (resume_t_) {
     // Not the reset_counter seen at the gap: the estimator thread may have reached the gap (and
     // bumped it) first. The old filter never sees a sample after the gap (it ends more than the
     // timeout before it), the new one only those: its time tells them apart in either order.
-    if (snap->t < *resume_t_ - 0.5 * config_.sensor_timeout_s) return;
+    if (snap->t < *resume_t_ - 0.5 * config_.sensor_timeout_s) return std::nullopt;
     resume_t_.reset();
   }
-  publish(*snap, version != snapshot_version_, s);
-  snapshot_version_ = version;
+  const PoseRecord rec = make_record(*snap, snap_version_ != snapshot_version_, s);
+  snapshot_version_ = snap_version_;
   propagator_.discard_before(std::min(snap->t, t_last_) - kImuHistoryS);
+  return rec;
 }
 
-void PoseThread::publish(const FilterSnapshot& snap, bool new_snapshot, const Queued<ImuSample>& s) {
+// The last prediction moved to the newest sample. Normally that is one IMU interval from the
+// previous sample: the midpoint step ImuPropagator::predict takes, without its segment copy (a
+// std::deque per call: allocations on the latency path).
+void PoseThread::advance_to_newest() {
+  const auto& samples = propagator_.samples();
+  if (samples.empty() || samples.back().t <= t_last_) return;
+  const estimator::ImuMeasurement& b = samples.back();
+  if (samples.size() >= 2 && samples[samples.size() - 2].t == t_last_) {
+    const estimator::ImuMeasurement& a = samples[samples.size() - 2];
+    x_last_ = estimator::integrate_step(x_last_, 0.5 * (a.w_m + b.w_m), 0.5 * (a.a_m + b.a_m), b.t - a.t);
+    t_last_ = b.t;
+    return;
+  }
+  estimator::ImuState x;
+  if (propagator_.predict(x_last_, t_last_, b.t, x)) {
+    x_last_ = x;
+    t_last_ = b.t;
+  }
+}
+
+PoseRecord PoseThread::make_record(const FilterSnapshot& snap, bool new_snapshot, const Queued<ImuSample>& s) {
   const estimator::ImuState x0 = imu_state(snap);
   if (new_snapshot || t_last_ < snap.t) {
     x_last_ = x0;
     t_last_ = snap.t;
   }
-  const double t_newest = propagator_.newest_time();
-  estimator::ImuState x = x_last_;
-  if (t_newest > t_last_ && propagator_.predict(x_last_, t_last_, t_newest, x)) {
-    x_last_ = x;
-    t_last_ = t_newest;
-  }
+  advance_to_newest();
+  const estimator::ImuState& x = x_last_;
   const double t = t_last_;  // the filter's own time when it is ahead of this sample
   const std::int64_t now = monotonic_now_ns();
   PoseRecord rec;
@@ -120,14 +174,15 @@ void PoseThread::publish(const FilterSnapshot& snap, bool new_snapshot, const Qu
   camera_seen_ = snap.camera_updates;
   rec.reset_counter = snap.reset_counter;
   rec.ingest_ns = s.ingest_ns;
-  channel_.publish(rec);
-  imu_to_pose_.add(monotonic_now_ns() - s.ingest_ns);
   poses_published_.fetch_add(1, std::memory_order_relaxed);
+  return rec;
 }
 
 void PoseThread::register_status(StatusBoard& board) {
   board.add_counter("poses", "published", &poses_published_);
+  board.add_counter("poses", "coalesced", &coalesced_);
   register_latency_status(board, "latency.imu_to_pose", &imu_to_pose_);
+  register_latency_status(board, "latency.imu_to_send", &imu_to_send_);
 }
 
 }  // namespace licd::daemon

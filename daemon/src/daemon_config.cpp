@@ -136,6 +136,7 @@ void read_realtime(MapReader m, RealtimeConfig& r) {
   r.lidar = read_thread(m.child("lidar"));
   r.camera = read_thread(m.child("camera"));
   r.estimator = read_thread(m.child("estimator"));
+  r.poses = read_thread(m.child("poses"));
   r.outputs = read_thread(m.child("outputs"));
 }
 

@@ -158,9 +158,10 @@ void PoseOutputs::register_status(StatusBoard& board) {
   }
 }
 
-OutputThreads::OutputThreads(PoseChannel& channel, PoseOutputs& outputs, ThreadRealtime realtime)
-    : channel_(channel), outputs_(outputs), realtime_(std::move(realtime)) {
-  pose_thread_ = std::thread([this] { pose_loop(); });
+OutputThreads::OutputThreads(PoseChannel& channel, PoseOutputs& outputs, ThreadRealtime realtime,
+                             PoseSending sending)
+    : channel_(channel), outputs_(outputs), realtime_(std::move(realtime)), sending_(sending) {
+  if (sending_ == PoseSending::kOutputThread) pose_thread_ = std::thread([this] { pose_loop(); });
   if (outputs_.has_can()) can_thread_ = std::thread([this] { can_loop(); });
 }
 
@@ -208,6 +209,7 @@ void OutputThreads::can_loop() {
 }
 
 void OutputThreads::register_status(StatusBoard& board) {
+  if (sending_ == PoseSending::kByPublisher) return;  // the publisher reports what it sent
   board.add_counter("outputs", "published", &published_);
   board.add_counter("outputs", "coalesced", &coalesced_);
   register_latency_status(board, "latency.imu_to_send", &ingest_to_send_);

@@ -105,7 +105,18 @@ TEST(LatestPose, EmptyUntilTheFirstStore) {
   EXPECT_EQ(latest.version(), 1u);
 }
 
-// Readers never see a mix of two poses while the writer publishes at full speed.
+TEST(LatestPose, TryLoadIsEmptyUntilTheFirstStoreThenTheValue) {
+  LatestPose latest;
+  EXPECT_FALSE(latest.try_load());
+  PoseRecord r;
+  r.sequence = 7;
+  latest.store(r);
+  ASSERT_TRUE(latest.try_load(1));  // no writer running: the first attempt succeeds
+  EXPECT_EQ(latest.try_load(1)->sequence, 7u);
+}
+
+// Readers never see a mix of two poses while the writer publishes at full speed: with load(),
+// and with try_load(), which may give up (nullopt) but never returns a torn record.
 TEST(LatestPose, ReadersSeeOnlyWholeRecords) {
   LatestPose latest;
   std::atomic<bool> stop{false};
@@ -120,11 +131,14 @@ TEST(LatestPose, ReadersSeeOnlyWholeRecords) {
       latest.store(r);
     }
   });
+  std::atomic<std::uint64_t> tried_ok{0};
   auto reader = [&](int reads, std::uint64_t& torn) {
     std::uint32_t last = 0;
     for (int i = 0; i < reads; ++i) {
-      const auto r = latest.load();
+      const bool use_try = i % 2 == 1;
+      const auto r = use_try ? latest.try_load(1) : latest.load();
       if (!r) continue;
+      if (use_try) tried_ok.fetch_add(1, std::memory_order_relaxed);
       const double k = r->sequence;
       bool whole = r->monotonic_ns == r->sequence && r->p_IinG[2] == 3 * k &&
                    r->cov_pose[0] == k && r->cov_pose[35] == k &&
@@ -144,6 +158,7 @@ TEST(LatestPose, ReadersSeeOnlyWholeRecords) {
   writer.join();
   EXPECT_EQ(torn_a + torn_b, 0u);
   EXPECT_GT(latest.version(), 0u);
+  EXPECT_GT(tried_ok.load(), 0u);  // try_load did read records, not only give up
 }
 
 }  // namespace

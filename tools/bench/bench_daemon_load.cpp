@@ -6,12 +6,28 @@
 //   cpu_cores                           average CPU of licd (user + system) / wall time
 //   rss_start_mb, rss_end_mb, rss_max_mb  VmRSS 20 s into the run, at the end, peak
 //   poses_received, poses_invalid       valid / invalid datagrams the subscriber got
+//   load_start, load_end                the machine's 1-minute load average
+//   realtime                            1 when run with LICD_BENCH_REALTIME (all applied)
+//   lat_max_at_s                        when the worst latency happened (status socket, 1 s
+//                                       polls; each new maximum is printed with its time)
+//   probe_p99_us, probe_max_us          the machine's own scheduling latency meanwhile: a
+//                                       thread of this benchmark (SCHED_FIFO 99 with
+//                                       LICD_BENCH_REALTIME) waking every 1 ms, its lateness
+//                                       (cyclictest's measure): what no priority can beat;
+//                                       probe_max_at_s when its worst one happened
 // Goals (issue 6): p99 <= 1 ms, <= 1 core, RSS flat over a 10-minute replay.
-//   LICD_BENCH_RECORDING=DIR [LICD_BENCH_SPEED=1] [LICD_BENCH_LOOPS=1] bench_daemon_load
+//   LICD_BENCH_RECORDING=DIR [LICD_BENCH_SPEED=1] [LICD_BENCH_LOOPS=1]
+//   [LICD_BENCH_REALTIME=tools/bench/daemon_load_realtime.yaml] bench_daemon_load
 // (LICD_BENCH_LOOPS=10 on a 60 s recording: the 10-minute run; licd --loop re-initializes at
-// the start of every pass.)
+// the start of every pass.) LICD_BENCH_REALTIME names a YAML file whose `realtime:` section
+// (SCHED_FIFO priorities, CPU affinity, lock_memory, as in config/licd.yaml) is added to the
+// recording's estimator.yaml; licd then needs CAP_SYS_NICE (root here). A realtime setting
+// that licd reports refused fails the benchmark.
 #include <benchmark/benchmark.h>
+#include <yaml-cpp/yaml.h>
 
+#include <pthread.h>
+#include <sched.h>
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -26,7 +42,10 @@
 #include <string>
 #include <thread>
 
+#include "licd/daemon/latency_histogram.hpp"
+#include "licd/daemon/status_board.hpp"
 #include "licd_fixture.hpp"
+#include "live_fixture.hpp"
 
 namespace {
 
@@ -38,6 +57,85 @@ double vm_rss_mb(pid_t pid) {
   return -1;
 }
 
+double load_average() {
+  std::ifstream in("/proc/loadavg");
+  double one = -1;
+  in >> one;
+  return one;
+}
+
+// cyclictest's loop: absolute 1 ms sleeps, the lateness of each wake-up.
+class WakeupProbe {
+ public:
+  explicit WakeupProbe(bool fifo) {
+    thread_ = std::thread([this, fifo] {
+      if (fifo) {
+        sched_param p{};
+        p.sched_priority = 99;
+        pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);
+      }
+      timespec next{};
+      clock_gettime(CLOCK_MONOTONIC, &next);
+      const std::int64_t start_s = next.tv_sec;
+      while (!stop_.load(std::memory_order_relaxed)) {
+        next.tv_nsec += 1'000'000;
+        if (next.tv_nsec >= 1'000'000'000) {
+          next.tv_nsec -= 1'000'000'000;
+          ++next.tv_sec;
+        }
+        clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr);
+        timespec now{};
+        clock_gettime(CLOCK_MONOTONIC, &now);
+        const std::int64_t late_ns = (now.tv_sec - next.tv_sec) * 1'000'000'000 + (now.tv_nsec - next.tv_nsec);
+        if (late_ns > worst_ns_) {
+          worst_ns_ = late_ns;
+          worst_at_s_ = static_cast<double>(now.tv_sec - start_s);
+        }
+        lateness_.add(late_ns);
+      }
+    });
+  }
+  ~WakeupProbe() { stop(); }
+  void stop() {
+    stop_ = true;
+    if (thread_.joinable()) thread_.join();
+  }
+  const licd::daemon::LatencyHistogram& lateness() const { return lateness_; }
+  double worst_at_s() const { return worst_at_s_; }  // after stop()
+
+ private:
+  std::int64_t worst_ns_ = 0;
+  double worst_at_s_ = -1;
+  licd::daemon::LatencyHistogram lateness_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+// A new worst IMU -> datagram latency since the last poll: printed with the run time.
+void track_max_latency(const std::string& socket, int second, double& max_us, double& at_s) {
+  std::string error;
+  const auto json = licd::daemon::query_status(socket, 200, error);
+  if (!json) return;
+  const auto v = licd::test::status_value(*json, "latency.imu_to_send", "max_us");
+  if (!v || std::stod(*v) <= max_us) return;
+  std::fprintf(stderr, "bench: %3d s: worst latency %.0f us -> %s us\n", second, max_us, v->c_str());
+  max_us = std::stod(*v);
+  at_s = second;
+}
+
+// The recording's estimator.yaml as a daemon configuration with the given realtime section:
+// the sensors the estimator file enables, as licd does with an estimator-only file.
+std::string write_realtime_config(const std::string& dir, const std::string& realtime_file, const std::string& out) {
+  const YAML::Node estimator = YAML::LoadFile(dir + "/estimator.yaml");
+  YAML::Node root;
+  root["estimator"] = estimator;
+  root["sensors"]["camera"]["enabled"] = estimator["camera"]["enabled"].as<bool>(false);
+  root["sensors"]["lidar"]["enabled"] = estimator["lidar"]["enabled"].as<bool>(false);
+  root["realtime"] = YAML::LoadFile(realtime_file)["realtime"];
+  std::ofstream(out) << root << "\n";
+  return out;
+}
+
 void BM_LicdFullLoadReplay(benchmark::State& state) {
   const char* rec = std::getenv("LICD_BENCH_RECORDING");
   if (rec == nullptr) {
@@ -47,12 +145,19 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
   const std::string speed = std::getenv("LICD_BENCH_SPEED") ? std::getenv("LICD_BENCH_SPEED") : "1";
   const std::string loops = std::getenv("LICD_BENCH_LOOPS") ? std::getenv("LICD_BENCH_LOOPS") : "1";
   const std::string err_file = "/tmp/bench_daemon_load_" + std::to_string(::getpid()) + ".err";
+  const char* realtime = std::getenv("LICD_BENCH_REALTIME");
+  const std::string socket = "/tmp/bench_daemon_load_" + std::to_string(::getpid()) + ".sock";
   for (auto _ : state) {
     licd::test::PoseReceiver sub;  // the e2e tests' UDP subscriber (checks CRC, sequence)
     const std::string dir(rec);
-    const std::string args = std::string(LICD_EXE) + " --config " + dir + "/estimator.yaml --replay " + dir +
+    const std::string config =
+        realtime == nullptr ? dir + "/estimator.yaml"
+                            : write_realtime_config(dir, realtime, "/tmp/bench_daemon_load_" + std::to_string(::getpid()) + ".yaml");
+    const double load_start = load_average();
+    const std::string args = std::string(LICD_EXE) + " --config " + config + " --replay " + dir +
                              " --speed " + speed + " --loop " + loops + " --udp-out 127.0.0.1:" + std::to_string(sub.port()) +
-                             " --status-socket /tmp/bench_daemon_load_" + std::to_string(::getpid()) + ".sock";
+                             " --status-socket " + socket;
+    WakeupProbe probe(realtime != nullptr);
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t pid = ::fork();
     if (pid == 0) {
@@ -60,7 +165,7 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
       ::execl("/bin/sh", "sh", "-c", ("exec " + args).c_str(), static_cast<char*>(nullptr));
       std::_Exit(127);
     }
-    double rss_start = -1, rss_end = -1, rss_max = 0;
+    double rss_start = -1, rss_end = -1, rss_max = 0, lat_max_us = 0, lat_max_at_s = -1;
     int status = 0;
     rusage usage{};
     for (int tick = 0;; ++tick) {
@@ -72,6 +177,7 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
         rss_end = rss;
         rss_max = std::max(rss_max, rss);
       }
+      if (tick % 10 == 0) track_max_latency(socket, tick / 10, lat_max_us, lat_max_at_s);
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -80,6 +186,10 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
     state.SetIterationTime(wall);
     const std::string err = licd::test::read_file(err_file);
     std::smatch m;
+    if (realtime != nullptr && (err.find("refused") != std::string::npos || err.find("does not exist") != std::string::npos)) {
+      state.SkipWithError(("a realtime setting was refused; see " + err_file).c_str());
+      return;
+    }
     if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
         !std::regex_search(err, m, std::regex("p50 (\\d+) us, p99 (\\d+) us, max (\\d+) us"))) {
       state.SkipWithError(("licd failed; see " + err_file).c_str());
@@ -92,6 +202,14 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
     state.counters["rss_start_mb"] = rss_start;
     state.counters["rss_end_mb"] = rss_end;
     state.counters["rss_max_mb"] = rss_max;
+    state.counters["load_start"] = load_start;
+    state.counters["load_end"] = load_average();
+    state.counters["realtime"] = realtime != nullptr ? 1 : 0;
+    state.counters["lat_max_at_s"] = lat_max_at_s;
+    probe.stop();
+    state.counters["probe_p99_us"] = probe.lateness().quantile_us(0.99);
+    state.counters["probe_max_us"] = probe.lateness().max_us();
+    state.counters["probe_max_at_s"] = probe.worst_at_s();
     sub.finish();
     state.counters["poses_received"] = static_cast<double>(sub.stats().valid);
     state.counters["poses_invalid"] = static_cast<double>(sub.stats().invalid);

@@ -97,7 +97,9 @@ struct ThreadRealtime {
 
 struct RealtimeConfig {
   bool lock_memory = false;  // mlockall(MCL_CURRENT | MCL_FUTURE)
-  ThreadRealtime imu, lidar, camera, estimator, outputs;
+  // imu: the IMU driver (the replay thread in a replay); camera: driver and tracker; poses:
+  // the IMU-rate pose thread, which also sends the UDP / MAVLink datagrams; outputs: CAN.
+  ThreadRealtime imu, lidar, camera, estimator, poses, outputs;
 };
 
 struct DaemonConfig {

@@ -33,24 +33,41 @@ class SeqLockSnapshot {
 
   // Any number of readers. nullopt until the first store.
   std::optional<T> load() const {
-    std::array<std::uint64_t, kWords> words;
     for (;;) {
       const std::uint64_t before = sequence_.load(std::memory_order_acquire);
       if (before == 0) return std::nullopt;
-      if (before & 1) continue;
-      for (std::size_t i = 0; i < kWords; ++i) words[i] = words_[i].load(std::memory_order_relaxed);
-      std::atomic_thread_fence(std::memory_order_acquire);
-      if (sequence_.load(std::memory_order_relaxed) == before) break;
+      if (auto v = read_at(before)) return v;
     }
-    T value;
-    std::memcpy(static_cast<void*>(&value), words.data(), sizeof(T));  // trivially copyable
-    return value;
+  }
+
+  // As load(), but nullopt after `attempts` tries that met a write in progress: a SCHED_FIFO
+  // reader must not spin on a lower-priority writer it preempted on the same CPU (the writer
+  // would never get to finish). The caller keeps using its previous copy.
+  std::optional<T> try_load(int attempts = 4) const {
+    for (int i = 0; i < attempts; ++i) {
+      const std::uint64_t before = sequence_.load(std::memory_order_acquire);
+      if (before == 0) return std::nullopt;
+      if (auto v = read_at(before)) return v;
+    }
+    return std::nullopt;
   }
 
   // Number of stores so far (a reader can tell whether anything new arrived).
   std::uint64_t version() const { return sequence_.load(std::memory_order_acquire) / 2; }
 
  private:
+  // The value if no write started or ran since sequence `before` was read.
+  std::optional<T> read_at(std::uint64_t before) const {
+    if (before & 1) return std::nullopt;
+    std::array<std::uint64_t, kWords> words;
+    for (std::size_t i = 0; i < kWords; ++i) words[i] = words_[i].load(std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_acquire);
+    if (sequence_.load(std::memory_order_relaxed) != before) return std::nullopt;
+    T value;
+    std::memcpy(static_cast<void*>(&value), words.data(), sizeof(T));  // trivially copyable
+    return value;
+  }
+
   std::atomic<std::uint64_t> sequence_{0};
   std::array<std::atomic<std::uint64_t>, kWords> words_{};
 };

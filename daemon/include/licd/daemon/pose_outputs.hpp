@@ -5,7 +5,9 @@
 //                  wakes the output thread (a futex wake; never blocks).
 //   PoseOutputs    encoders + transports: UDP at every pose (binary or JSON lines), MAVLink
 //                  ODOMETRY at most at its rate_hz, CAN frames every cycle_ms.
-//   OutputThreads  one thread waiting for new poses (UDP, MAVLink) and one cyclic CAN thread.
+//   OutputThreads  one thread waiting for new poses (UDP, MAVLink) and one cyclic CAN thread;
+//                  licd's pose thread sends UDP / MAVLink itself (PoseSending::kByPublisher:
+//                  one thread hop less between an IMU sample and its datagram), leaving CAN.
 // When poses arrive faster than the output thread runs, only the newest is sent; the skipped
 // ones are counted (coalesced).
 #include <atomic>
@@ -74,9 +76,13 @@ class PoseOutputs {
   std::vector<std::unique_ptr<Can>> can_;
 };
 
+// Who calls PoseOutputs::publish: an output thread of its own, or the publisher of the channel.
+enum class PoseSending { kOutputThread, kByPublisher };
+
 class OutputThreads {
  public:
-  OutputThreads(PoseChannel& channel, PoseOutputs& outputs, ThreadRealtime realtime = {});
+  OutputThreads(PoseChannel& channel, PoseOutputs& outputs, ThreadRealtime realtime = {},
+                PoseSending sending = PoseSending::kOutputThread);
   ~OutputThreads();  // stops and joins
   OutputThreads(const OutputThreads&) = delete;
   OutputThreads& operator=(const OutputThreads&) = delete;
@@ -95,6 +101,7 @@ class OutputThreads {
   PoseChannel& channel_;
   PoseOutputs& outputs_;
   ThreadRealtime realtime_;
+  PoseSending sending_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> published_{0}, coalesced_{0};
   LatencyHistogram ingest_to_send_;
