@@ -89,3 +89,5 @@ realtime:                   # needs CAP_SYS_NICE + CAP_IPC_LOCK: systemd/licd-re
 status:
   socket: /run/licd/status.sock   # `licd status` asks here (Unix datagram socket)
   sensor_timeout_s: 0.5           # a silent sensor is reported lost after this long
+  contribution_window_s: 1.0      # pose records' sensor bits: a LiDAR / camera update this
+                                  # recent (filter time) counts as contributing

@@ -1,5 +1,6 @@
 #include "pipeline.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <stdexcept>
 
@@ -139,8 +140,8 @@ void EstimatorLoop::publish_snapshot() {
   FilterSnapshot snap;
   snap.initialized = init;
   snap.reset_counter = reset_counter_;
-  snap.lidar_updates = counters_.lidar_updates.load(std::memory_order_relaxed);
-  snap.camera_updates = counters_.camera_updates.load(std::memory_order_relaxed);
+  snap.lidar_update_t = lidar_update_t_;
+  snap.camera_update_t = camera_update_t_;
   if (init) {
     const std::optional<estimator::PoseEstimate> latest = estimator_->latest();
     snap.t = st.time;
@@ -162,16 +163,24 @@ void EstimatorLoop::reinitialize() {
   counters_.resets.fetch_add(1, std::memory_order_relaxed);
   initialized_.store(false, std::memory_order_release);
   snapshot_t_ = -1e300;
+  lidar_update_t_ = camera_update_t_ = -std::numeric_limits<double>::infinity();
   publish_snapshot();  // the pose thread stops until the new filter has initialized
   log_line(LogPriority::kWarning, "estimator: re-initializing (IMU gap or non-finite estimate)");
 }
 
 void EstimatorLoop::record(const estimator::FeedResult& r, std::int64_t t0_ns) {
+  // Contributed: a processed sweep, a frame with measurement rows applied; at the filter's
+  // time after the feed (that of its last update, the sweep's / frame's clone).
   if (!r.lidar.empty()) {
     counters_.lidar_updates.fetch_add(r.lidar.size(), std::memory_order_relaxed);
+    const bool any = std::any_of(r.lidar.begin(), r.lidar.end(), [](const auto& s) { return s.processed; });
+    if (any) lidar_update_t_ = estimator_->state().time;
   }
   if (!r.visual.empty()) {
     counters_.camera_updates.fetch_add(r.visual.size(), std::memory_order_relaxed);
+    const bool any = std::any_of(r.visual.begin(), r.visual.end(),
+                                 [](const auto& s) { return s.msckf.rows + s.slam.rows > 0; });
+    if (any) camera_update_t_ = estimator_->state().time;
   }
   if (r.updates.empty()) return;
   const auto us = static_cast<std::uint64_t>((monotonic_now_ns() - t0_ns) / 1000);

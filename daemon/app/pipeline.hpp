@@ -20,6 +20,7 @@
 #include <atomic>
 #include <cstdint>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -110,7 +111,8 @@ struct FilterSnapshot {
   std::array<double, 9> R_ItoG{};  // column-major, as Eigen stores it
   std::array<double, 3> p_IinG{}, v_IinG{}, b_g{}, b_a{};
   std::array<double, 36> covariance{};  // (orientation, position), column-major
-  std::uint64_t lidar_updates = 0, camera_updates = 0;  // cumulative
+  double lidar_update_t = -std::numeric_limits<double>::infinity();   // filter time of the latest
+  double camera_update_t = -std::numeric_limits<double>::infinity();  // LiDAR / camera update
   std::uint8_t reset_counter = 0;
   bool initialized = false;
 };
@@ -164,6 +166,9 @@ class EstimatorLoop {
   std::optional<Queued<estimator::FeatureFrame>> frame_head_;
   std::int64_t last_imu_ns_ = INT64_MIN;  // host stamp of the last IMU sample fed
   double snapshot_t_ = -1e300;            // filter time of the last snapshot
+  // Filter time of the current filter's latest LiDAR / camera update (the records' sensor bits).
+  double lidar_update_t_ = -std::numeric_limits<double>::infinity();
+  double camera_update_t_ = -std::numeric_limits<double>::infinity();
   bool snapshot_initialized_ = false;
   std::uint8_t reset_counter_ = 0;
   EstimatorLoopCounters counters_;

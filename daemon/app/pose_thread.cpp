@@ -168,10 +168,7 @@ PoseRecord PoseThread::make_record(const FilterSnapshot& snap, bool new_snapshot
   // The latest filter covariance, not propagated (as Estimator::imu_rate_pose).
   pose_covariance(rec) = Eigen::Map<const Eigen::Matrix<double, 6, 6>>(snap.covariance.data());
   rec.status = health_.status(enabled_mask_, now);
-  rec.sensors = static_cast<std::uint8_t>(kSensorImu | (snap.lidar_updates != lidar_seen_ ? kSensorLidar : 0) |
-                                          (snap.camera_updates != camera_seen_ ? kSensorCamera : 0));
-  lidar_seen_ = snap.lidar_updates;
-  camera_seen_ = snap.camera_updates;
+  rec.sensors = contributing_sensors(t, snap.lidar_update_t, snap.camera_update_t, config_.contribution_window_s);
   rec.reset_counter = snap.reset_counter;
   rec.ingest_ns = s.ingest_ns;
   poses_published_.fetch_add(1, std::memory_order_relaxed);

@@ -64,7 +64,6 @@ class PoseThread {
   std::uint8_t enabled_mask_ = 0;
   std::int64_t last_ns_ = INT64_MIN;            // host stamp of the previous sample
   std::optional<double> resume_t_;  // after a gap: its end (s); publish from a filter at or past it
-  std::uint64_t lidar_seen_ = 0, camera_seen_ = 0;  // update counts in the previous record
   // The last prediction: from a new snapshot once, then one IMU interval per sample (the
   // filter may lag the IMU by a second under load: never re-integrate all of it per sample).
   std::uint64_t snapshot_version_ = 0;  // of the snapshot x_last_ started from

@@ -175,6 +175,7 @@ DaemonConfig parse_daemon_config(const YAML::Node& root) {
       MapReader status = top.child("status");
       c.status_socket = status.string("socket", c.status_socket);
       c.sensor_timeout_s = status.number("sensor_timeout_s", 0.05, 10, c.sensor_timeout_s);
+      c.contribution_window_s = status.number("contribution_window_s", 0.01, 60, c.contribution_window_s);
     }
   }
   if (!issues.empty()) throw config::ConfigError(std::move(issues));

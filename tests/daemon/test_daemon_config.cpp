@@ -59,6 +59,7 @@ sensors: {camera: {enabled: yes, fps: 30}, lidar: {source_address: 192.168.1.201
 extrinsics: {lidar: {q_ItoL_wxyz: [0.7071068, 0, 0, 0.7071068], p_IinL: [0.1, -0.2, 0.3], dt_LtoI: -0.004}}
 outputs: {can: [{interface: can0, fd: true, cycle_ms: 10}]}
 realtime: {estimator: {priority: 40, cpus: [1]}, poses: {priority: 60}}
+status: {contribution_window_s: 0.25}
 estimator: {camera: {pixel_noise_px: 2.5}, filter: {use_fej: false}}
 )"));
   EXPECT_TRUE(c.camera.enabled);
@@ -75,6 +76,7 @@ estimator: {camera: {pixel_noise_px: 2.5}, filter: {use_fej: false}}
   EXPECT_EQ(c.realtime.poses.priority, 60);
   EXPECT_TRUE(c.realtime.poses.cpus.empty());
   EXPECT_EQ(c.realtime.imu.priority, 0);
+  EXPECT_DOUBLE_EQ(c.contribution_window_s, 0.25);
   EXPECT_DOUBLE_EQ(c.estimator_config.camera.pixel_noise_px, 2.5);  // read by the estimator's validator
   EXPECT_FALSE(c.estimator_config.use_fej);
   EXPECT_DOUBLE_EQ(c.estimator["camera"]["pixel_noise_px"].as<double>(), 2.5);

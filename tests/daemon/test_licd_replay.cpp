@@ -369,9 +369,25 @@ TEST(LicdReplay, SilentCameraDegradesTheStatusUntilItReturns) {
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
   EXPECT_NE(read_file(dir / "err.txt").find("camera: lost"), std::string::npos) << read_file(dir / "err.txt");
   expect_degraded_only_in_gap(outage_status(rx.poses(), gap_from_ns, gap_to_ns, 800'000'000, 500'000'000));
-  std::size_t with_camera = 0;  // records after a camera update say so
-  for (const auto& p : rx.poses()) with_camera += (p.sensors & licd::daemon::kSensorCamera) != 0;
-  EXPECT_GT(with_camera, 10u);
+  // The camera bit (status.contribution_window_s, 1 s): on in every tracking record of the
+  // second before the gap (updates at 10 Hz), off once the last update before the gap is
+  // older than the window (+0.2 s: the update's time is its frame's plus dt_CtoI).
+  std::size_t before = 0, before_with = 0, late_in_gap = 0, late_in_gap_with = 0;
+  for (const auto& p : rx.poses()) {
+    const bool with = (p.sensors & licd::daemon::kSensorCamera) != 0;
+    if (p.status == licd::daemon::TrackingStatus::kTracking && p.monotonic_ns >= gap_from_ns - 1'000'000'000 &&
+        p.monotonic_ns < gap_from_ns) {
+      ++before;
+      before_with += with;
+    } else if (p.monotonic_ns >= gap_from_ns + 1'200'000'000 && p.monotonic_ns < gap_to_ns) {
+      ++late_in_gap;
+      late_in_gap_with += with;
+    }
+  }
+  EXPECT_GT(before, 50u);
+  EXPECT_EQ(before_with, before);
+  EXPECT_GT(late_in_gap, 20u);
+  EXPECT_EQ(late_in_gap_with, 0u);
   fs::remove_all(dir);
 }
 #endif

@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "licd/daemon/sensor_health.hpp"
 
 namespace licd::daemon {
@@ -37,6 +39,20 @@ TEST(SensorHealth, StatusFollowsTheEnabledSensors) {
   EXPECT_EQ(health.status(enabled, 2000 * kMs), TrackingStatus::kDegraded);  // LiDAR silent
   EXPECT_EQ(health.status(enabled, 3000 * kMs), TrackingStatus::kLost);      // IMU silent too
   EXPECT_EQ(health.status(kSensorImu, 2000 * kMs), TrackingStatus::kTracking);
+}
+
+// The sensor bits cover a window of filter time, not just the records since the last update.
+TEST(ContributingSensors, UpdatesWithinTheWindowCountNoneYetDoesNot) {
+  constexpr double kNone = -std::numeric_limits<double>::infinity();
+  EXPECT_EQ(contributing_sensors(10.0, kNone, kNone, 1.0), kSensorImu);
+  // LiDAR updated 0.4 s ago, the camera 1.0 s ago (the window's edge counts).
+  EXPECT_EQ(contributing_sensors(10.0, 9.6, 9.0, 1.0), kSensorImu | kSensorLidar | kSensorCamera);
+  // Every 400 Hz record between two 10 Hz LiDAR updates has the bit.
+  for (int k = 0; k < 40; ++k) EXPECT_TRUE(contributing_sensors(9.6 + k * 0.0025, 9.6, kNone, 1.0) & kSensorLidar);
+  // The camera silent for longer than the window: its bit clears, LiDAR's stays.
+  EXPECT_EQ(contributing_sensors(10.5, 10.4, 9.0, 1.0), kSensorImu | kSensorLidar);
+  // A shorter window from the configuration.
+  EXPECT_EQ(contributing_sensors(10.0, 9.6, 9.95, 0.1), kSensorImu | kSensorCamera);
 }
 
 }  // namespace

@@ -117,6 +117,7 @@ struct DaemonConfig {
   RealtimeConfig realtime;
   std::string status_socket = "/run/licd/status.sock";
   double sensor_timeout_s = 0.5;  // a silent sensor is reported lost after this long
+  double contribution_window_s = 1.0;  // records' sensor bits: updates this recent contributed
 };
 
 // Throws config::ConfigError listing every problem.

@@ -21,7 +21,9 @@ enum class TrackingStatus : std::uint8_t {
 };
 inline constexpr std::uint8_t kMaxTrackingStatus = 3;
 
-// Which sensors contributed to the estimate since the previous record (bit mask).
+// Which sensors contributed to the estimate (bit mask): the IMU always, LiDAR / camera when one
+// of their updates entered the filter within status.contribution_window_s (default 1 s) of
+// the estimate's time (contributing_sensors, sensor_health.hpp).
 enum SensorBit : std::uint8_t {
   kSensorImu = 1u << 0,
   kSensorLidar = 1u << 1,

@@ -50,6 +50,16 @@ class StreamHealth {
   std::atomic<std::uint64_t> outages_{0};
 };
 
+// The SensorBit mask of an estimate at filter time t (s): the IMU always (it propagates every
+// pose), LiDAR / camera when their latest filter update (filter time, s; -inf: none yet) is at
+// most window_s older than t. A window, not "since the previous record": at 400 Hz poses and
+// 10-20 Hz updates the latter would clear the bits in nearly every record.
+inline std::uint8_t contributing_sensors(double t, double lidar_update_t, double camera_update_t, double window_s) {
+  auto recent = [&](double update_t) { return t - update_t <= window_s; };
+  return static_cast<std::uint8_t>(kSensorImu | (recent(lidar_update_t) ? kSensorLidar : 0) |
+                                   (recent(camera_update_t) ? kSensorCamera : 0));
+}
+
 // The three streams of the daemon and the status they imply.
 struct SensorHealth {
   explicit SensorHealth(std::int64_t timeout_ns) : imu(timeout_ns), lidar(timeout_ns), camera(timeout_ns) {}
