@@ -75,10 +75,11 @@ outputs:
 realtime:                   # needs CAP_SYS_NICE + CAP_IPC_LOCK: systemd/licd-realtime.conf
   lock_memory: false        # mlockall: no page faults on the pose path
   # SCHED_FIFO priority 1..99 (0 = normal scheduling) and CPU affinity per thread. For the
-  # 1 ms IMU -> pose datagram goal on a loaded machine (docs/licd.md "Measured"), e.g.
-  # poses 30, imu 28, outputs 25, lidar 20, camera 2, estimator 1, lock_memory true
-  # (tools/bench/daemon_load_realtime.yaml): the latency path above everything, the estimator
-  # and the KLT tracker lowest, so their ms-long bursts never delay a pose.
+  # 1 ms IMU -> pose datagram goal on a loaded machine (docs/licd.md "Measured";
+  # tools/bench/daemon_load_realtime_pinned.yaml): imu and poses on one CPU, poses above imu
+  # (poses 30, imu 28, outputs 25, lidar 20: cpus [1]); estimator and camera on the other(s)
+  # at the lowest priorities (camera 2, estimator 1: cpus [0]), so their ms-long updates
+  # never delay a pose. lock_memory made no difference there (no swap) and costs ~270 MB.
   poses: {priority: 0, cpus: []}      # IMU-rate poses; sends the UDP / MAVLink datagrams
   imu: {priority: 0, cpus: []}        # IMU driver (the replay thread in a replay)
   lidar: {priority: 0, cpus: []}

@@ -97,22 +97,15 @@ TEST(SensorQueue, ConcurrentDropOldestLosesNothingUncounted) { stress(DropPolicy
 TEST(LatestPose, EmptyUntilTheFirstStore) {
   LatestPose latest;
   EXPECT_FALSE(latest.load());
+  EXPECT_FALSE(latest.try_load());
   PoseRecord r;
   r.sequence = 5;
   latest.store(r);
   ASSERT_TRUE(latest.load());
   EXPECT_EQ(latest.load()->sequence, 5u);
-  EXPECT_EQ(latest.version(), 1u);
-}
-
-TEST(LatestPose, TryLoadIsEmptyUntilTheFirstStoreThenTheValue) {
-  LatestPose latest;
-  EXPECT_FALSE(latest.try_load());
-  PoseRecord r;
-  r.sequence = 7;
-  latest.store(r);
   ASSERT_TRUE(latest.try_load(1));  // no writer running: the first attempt succeeds
-  EXPECT_EQ(latest.try_load(1)->sequence, 7u);
+  EXPECT_EQ(latest.try_load(1)->sequence, 5u);
+  EXPECT_EQ(latest.version(), 1u);
 }
 
 // Readers never see a mix of two poses while the writer publishes at full speed: with load(),

@@ -14,7 +14,10 @@
 //                                       thread of this benchmark (SCHED_FIFO 99 with
 //                                       LICD_BENCH_REALTIME) waking every 1 ms, its lateness
 //                                       (cyclictest's measure): what no priority can beat;
-//                                       probe_max_at_s when its worst one happened
+//                                       probe_max_at_s when its worst one happened,
+//                                       probe_stalls_10ms how many wake-ups were > 10 ms late
+//                                       (after a late one the probe restarts its 1 ms grid,
+//                                       so one stall counts once)
 // Goals (issue 6): p99 <= 1 ms, <= 1 core, RSS flat over a 10-minute replay.
 //   LICD_BENCH_RECORDING=DIR [LICD_BENCH_SPEED=1] [LICD_BENCH_LOOPS=1]
 //   [LICD_BENCH_REALTIME=tools/bench/daemon_load_realtime.yaml] bench_daemon_load
@@ -92,6 +95,8 @@ class WakeupProbe {
           worst_at_s_ = static_cast<double>(now.tv_sec - start_s);
         }
         lateness_.add(late_ns);
+        if (late_ns > 10'000'000) ++stalls_;
+        if (late_ns > 1'000'000) next = now;  // one stall is one late wake-up, not a catch-up run
       }
     });
   }
@@ -102,9 +107,11 @@ class WakeupProbe {
   }
   const licd::daemon::LatencyHistogram& lateness() const { return lateness_; }
   double worst_at_s() const { return worst_at_s_; }  // after stop()
+  std::uint64_t stalls() const { return stalls_; }
 
  private:
   std::int64_t worst_ns_ = 0;
+  std::uint64_t stalls_ = 0;
   double worst_at_s_ = -1;
   licd::daemon::LatencyHistogram lateness_;
   std::atomic<bool> stop_{false};
@@ -210,6 +217,7 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
     state.counters["probe_p99_us"] = probe.lateness().quantile_us(0.99);
     state.counters["probe_max_us"] = probe.lateness().max_us();
     state.counters["probe_max_at_s"] = probe.worst_at_s();
+    state.counters["probe_stalls_10ms"] = static_cast<double>(probe.stalls());
     sub.finish();
     state.counters["poses_received"] = static_cast<double>(sub.stats().valid);
     state.counters["poses_invalid"] = static_cast<double>(sub.stats().invalid);
