@@ -5,6 +5,7 @@ add_library(licd_core STATIC
   src/camera_model.cpp
   src/feature_database.cpp
   src/triangulation.cpp
+  src/config/map_reader.cpp
   # estimator (issue 4)
   src/estimator/state.cpp
   src/estimator/covariance_ops.cpp
@@ -35,7 +36,7 @@ add_library(licd_core STATIC
 )
 add_library(licd::core ALIAS licd_core)
 target_include_directories(licd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(licd_core PUBLIC Eigen3::Eigen PRIVATE Boost::headers yaml-cpp)
+target_link_libraries(licd_core PUBLIC Eigen3::Eigen yaml-cpp PRIVATE Boost::headers)
 licd_set_warnings(licd_core)
 
 add_subdirectory(vision)  # licd_vision: the visual front end (OpenCV inside its .cpp files)

@@ -27,7 +27,6 @@ licd_set_warnings(licd_outputs)
 
 # licd_daemon_support: configuration, queues, logging, systemd, status, real time.
 add_library(licd_daemon_support STATIC
-  src/config_schema.cpp
   src/daemon_config.cpp
   src/log.cpp
   src/systemd_notify.cpp

@@ -66,21 +66,39 @@ void expect_error(const std::string& yaml, const std::string& fragment) {
 }
 
 TEST(Config, BadInputsAreErrorsNamingTheKey) {
-  expect_error("imu: {gyro_noise_densty: 1e-4}", "unknown key 'imu.gyro_noise_densty'");
-  expect_error("foo: 1", "unknown key 'foo'");
-  expect_error("imu: {gyro_noise_density: fast}", "'imu.gyro_noise_density': expected a number");
-  expect_error("imu: {gyro_noise_density: -1}", "'imu.gyro_noise_density': value -1 out of range");
-  expect_error("camera: {max_clones: 1}", "'camera.max_clones': value 1 out of range");
-  expect_error("camera: {max_clones: 5.5}", "'camera.max_clones': expected an integer");
-  expect_error("camera: {enabled: maybe}", "'camera.enabled': expected true or false");
-  expect_error("camera: {calibration: {p_IinC: [1, 2]}}", "'camera.calibration.p_IinC'");
+  expect_error("imu: {gyro_noise_densty: 1e-4}", "imu.gyro_noise_densty: unknown key");
+  expect_error("foo: 1", "foo: unknown key");
+  expect_error("imu: {gyro_noise_density: fast}", "imu.gyro_noise_density: expected number in [1e-09, 1], got \"fast\"");
+  expect_error("imu: {gyro_noise_density: -1}", "imu.gyro_noise_density: expected number in [1e-09, 1], got \"-1\"");
+  expect_error("camera: {max_clones: 1}", "camera.max_clones: expected integer in 2..100, got \"1\"");
+  expect_error("camera: {max_clones: 5.5}", "camera.max_clones: expected integer");
+  expect_error("camera: {enabled: maybe}", "camera.enabled: expected true or false");
+  expect_error("camera: {calibration: {p_IinC: [1, 2]}}", "camera.calibration.p_IinC: expected a list of 3 numbers");
   expect_error("camera: {calibration: {R_CtoI: [1, 0, 0, 0, 2, 0, 0, 0, 1]}}",
-               "'camera.calibration.R_CtoI': not a rotation");
-  expect_error("camera: {time_offset_model: guess}", "'camera.time_offset_model'");
-  expect_error("camera: 3", "'camera': expected a mapping");
-  expect_error("imu: {gyro_noise_density: .nan}", "'imu.gyro_noise_density'");
-  expect_error("init: {still_accel_std: 0.5, motion_accel_std: 0.1}", "init.motion_accel_std");
+               "camera.calibration.R_CtoI: not a rotation");
+  expect_error("camera: {time_offset_model: guess}", "camera.time_offset_model: expected one of");
+  expect_error("camera: 3", "camera: expected a mapping");
+  expect_error("imu: {gyro_noise_density: .nan}", "imu.gyro_noise_density");
+  expect_error("init: {still_accel_std: 0.5, motion_accel_std: 0.1}", "init.motion_accel_std: must exceed");
   expect_error("imu: [1, 2", "YAML syntax error");
+}
+
+TEST(Config, EveryProblemOfADocumentIsReportedAtOnce) {
+  const ConfigResult r = parse_estimator_config("foo: 1\nimu: {gyro_noise_density: -1}\ncamera: {max_clones: 1}\n");
+  ASSERT_FALSE(r.ok);
+  EXPECT_NE(r.error.find("foo: unknown key"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("imu.gyro_noise_density"), std::string::npos) << r.error;
+  EXPECT_NE(r.error.find("camera.max_clones"), std::string::npos) << r.error;
+}
+
+TEST(Config, AbsentKeysKeepTheirDefaults) {
+  const ConfigResult defaults = parse_estimator_config("");
+  const ConfigResult partial = parse_estimator_config("camera: {max_clones: 7}");
+  ASSERT_TRUE(defaults.ok && partial.ok) << partial.error;
+  EXPECT_EQ(partial.config.camera.max_clones, 7);
+  EXPECT_EQ(partial.config.camera.max_slam_points, defaults.config.camera.max_slam_points);
+  EXPECT_EQ(partial.config.imu.gyro_noise_density, defaults.config.imu.gyro_noise_density);
+  EXPECT_TRUE(partial.config.camera.calibration.R_StoI.isApprox(defaults.config.camera.calibration.R_StoI));
 }
 
 TEST(Config, EveryKeyHasAUnitAndADescription) {

@@ -19,7 +19,6 @@ namespace {
 
 using config_schema::Field;
 using config_schema::kInf;
-using config_schema::ParseError;
 
 void add_calibration(std::vector<Field>& f, const std::string& s, CalibrationConfig& c,
                      const std::string& sensor) {
@@ -77,7 +76,7 @@ std::vector<Field> schema(EstimatorConfig& c) {
 
 void check_consistency(const EstimatorConfig& c) {
   if (c.init.still_accel_std >= c.init.motion_accel_std) {
-    throw ParseError("key 'init.motion_accel_std': must exceed init.still_accel_std");
+    config_schema::fail("init.motion_accel_std", "must exceed init.still_accel_std");
   }
   lidar::check_lidar_options(c.lidar.frontend, "lidar.");
 }
@@ -86,17 +85,11 @@ void check_consistency(const EstimatorConfig& c) {
 
 ConfigResult parse_estimator_config(const std::string& yaml_text) {
   ConfigResult result;
-  try {
-    const YAML::Node root = YAML::Load(yaml_text);
-    const std::vector<Field> fields = schema(result.config);
-    if (!root.IsNull()) config_schema::walk(root, "", fields, "configuration");
+  result.error = config_schema::read_document(yaml_text, [&result](const YAML::Node& root) {
+    if (!root.IsNull()) config_schema::walk(root, schema(result.config));
     check_consistency(result.config);
-    result.ok = true;
-  } catch (const ParseError& e) {
-    result.error = e.what();
-  } catch (const YAML::Exception& e) {
-    result.error = std::string("YAML syntax error: ") + e.what();
-  }
+  });
+  result.ok = result.error.empty();
   if (!result.ok) result.config = EstimatorConfig{};
   return result;
 }

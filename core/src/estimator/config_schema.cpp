@@ -1,7 +1,8 @@
 #include "config_schema.hpp"
 
 #include <cmath>
-#include <cstdio>
+#include <cstdint>
+#include <set>
 #include <string>
 
 #include <Eigen/LU>
@@ -9,117 +10,94 @@
 namespace licd::estimator::config_schema {
 namespace {
 
-std::string number_text(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
+using config::MapReader;
+
+std::int64_t integer_bound(double v) {
+  constexpr double kLimit = 1e15;  // inside int64 and exactly representable
+  return static_cast<std::int64_t>(std::fmax(-kLimit, std::fmin(kLimit, v)));
 }
 
-std::string range_text(const Field& f) {
-  std::string s("[");
-  s.append(number_text(f.min)).append(", ").append(number_text(f.max)).append("]");
-  return s;
-}
-
-double read_number(const YAML::Node& n, const std::string& key) {
-  if (!n.IsScalar()) throw ParseError("key '" + key + "': expected a number");
-  try {
-    const double v = n.as<double>();
-    if (!std::isfinite(v)) throw ParseError("key '" + key + "': value is not finite");
-    return v;
-  } catch (const YAML::Exception&) {
-    throw ParseError("key '" + key + "': expected a number, got '" + n.Scalar() + "'");
+// The checks that a typed read cannot express.
+void check_rotation(MapReader& reader, const std::string& leaf, const Eigen::Matrix3d& R) {
+  const double orth = (R.transpose() * R - Eigen::Matrix3d::Identity()).norm();
+  if (orth > 1e-5 || R.determinant() < 0) {
+    reader.error(leaf, "not a rotation matrix (|R^T R - I| = " + config::format_number(orth) + ")");
   }
 }
 
-void read_field(const YAML::Node& n, const Field& f) {
+// One field, read with its current value as the default (an absent key keeps it).
+void read_field(MapReader& reader, const std::string& leaf, const Field& f) {
   struct Visitor {
-    const YAML::Node& n;
+    MapReader& r;
+    const std::string& leaf;
     const Field& f;
-    void check_range(double v) const {
-      if (v < f.min || v > f.max) {
-        std::string msg("key '");
-        msg.append(f.key).append("': value ").append(number_text(v)).append(" out of range ");
-        msg.append(range_text(f)).append(" ").append(f.unit);
-        throw ParseError(msg);
-      }
-    }
-    void operator()(double* p) const {
-      *p = read_number(n, f.key);
-      check_range(*p);
-    }
+    void operator()(double* p) const { *p = r.number(leaf, f.min, f.max, *p); }
     void operator()(int* p) const {
-      const double v = read_number(n, f.key);
-      if (v != std::floor(v)) throw ParseError("key '" + f.key + "': expected an integer");
-      check_range(v);
-      *p = static_cast<int>(v);
+      *p = static_cast<int>(r.integer(leaf, integer_bound(f.min), integer_bound(f.max), *p));
     }
-    void operator()(bool* p) const {
-      try {
-        if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
-        *p = n.as<bool>();
-      } catch (const YAML::Exception&) {
-        throw ParseError("key '" + f.key + "': expected true or false");
-      }
-    }
+    void operator()(bool* p) const { *p = r.boolean(leaf, *p); }
     void operator()(Eigen::Vector3d* p) const {
-      if (!n.IsSequence() || n.size() != 3) throw ParseError("key '" + f.key + "': expected [x, y, z]");
-      for (int i = 0; i < 3; ++i) (*p)(i) = read_number(n[static_cast<std::size_t>(i)], f.key);
-      for (int i = 0; i < 3; ++i) check_range((*p)(i));
+      const auto v = r.numbers<3>(leaf, f.min, f.max, std::array<double, 3>{(*p)(0), (*p)(1), (*p)(2)});
+      *p = Eigen::Vector3d(v[0], v[1], v[2]);
     }
     void operator()(Eigen::Matrix3d* p) const {
-      if (!n.IsSequence() || n.size() != 9) throw ParseError("key '" + f.key + "': expected 9 numbers");
-      for (int i = 0; i < 9; ++i) (*p)(i / 3, i % 3) = read_number(n[static_cast<std::size_t>(i)], f.key);
-      const double orth = (p->transpose() * *p - Eigen::Matrix3d::Identity()).norm();
-      if (orth > 1e-5 || p->determinant() < 0) {
-        throw ParseError("key '" + f.key + "': not a rotation matrix (|R^T R - I| = " +
-                         std::to_string(orth) + ")");
-      }
+      std::array<double, 9> current{};
+      for (int i = 0; i < 9; ++i) current[static_cast<std::size_t>(i)] = (*p)(i / 3, i % 3);
+      const bool present = r.has(leaf);
+      const auto v = r.numbers<9>(leaf, f.min, f.max, current);
+      for (int i = 0; i < 9; ++i) (*p)(i / 3, i % 3) = v[static_cast<std::size_t>(i)];
+      if (present) check_rotation(r, leaf, *p);
     }
     void operator()(TimeOffsetModel* p) const {
-      const std::string s = n.IsScalar() ? n.Scalar() : "";
-      if (s == "clone_jacobian") *p = TimeOffsetModel::kCloneJacobian;
-      else if (s == "feature_velocity") *p = TimeOffsetModel::kFeatureVelocity;
-      else throw ParseError("key '" + f.key + "': expected clone_jacobian or feature_velocity");
+      const std::string current = *p == TimeOffsetModel::kFeatureVelocity ? "feature_velocity" : "clone_jacobian";
+      const std::string s = r.choice(leaf, {"clone_jacobian", "feature_velocity"}, current);
+      *p = s == "feature_velocity" ? TimeOffsetModel::kFeatureVelocity : TimeOffsetModel::kCloneJacobian;
     }
   };
-  std::visit(Visitor{n, f}, f.target);
+  std::visit(Visitor{reader, leaf, f}, f.target);
 }
 
-bool is_section(const std::vector<Field>& fields, const std::string& prefix) {
+// The fields and subsections directly under `section` ("" = the top level); the reader reports
+// every key that is neither as unknown.
+void read_section(MapReader& reader, const std::string& section, const std::vector<Field>& fields) {
+  const std::string head = section.empty() ? "" : section + ".";
+  std::set<std::string> subsections;
   for (const Field& f : fields) {
-    if (f.key.rfind(prefix + ".", 0) == 0) return true;
-  }
-  return false;
-}
-
-void walk_impl(const YAML::Node& node, const std::string& prefix, const std::vector<Field>& fields,
-               const std::string& what) {
-  if (!node.IsMap()) {
-    throw ParseError(prefix.empty() ? what + ": expected a mapping at the top level"
-                                    : "key '" + prefix + "': expected a mapping");
-  }
-  for (const auto& kv : node) {
-    const std::string key = (prefix.empty() ? "" : prefix + ".") + kv.first.as<std::string>();
-    const Field* field = nullptr;
-    for (const Field& f : fields) {
-      if (f.key == key) field = &f;
-    }
-    if (field != nullptr) {
-      read_field(kv.second, *field);
-    } else if (is_section(fields, key)) {
-      walk_impl(kv.second, key, fields, what);
+    if (f.key.rfind(head, 0) != 0) continue;
+    const std::string rest = f.key.substr(head.size());
+    const auto dot = rest.find('.');
+    if (dot == std::string::npos) {
+      read_field(reader, rest, f);
     } else {
-      throw ParseError("unknown key '" + key + "'");
+      subsections.insert(rest.substr(0, dot));
     }
+  }
+  for (const std::string& name : subsections) {
+    MapReader child = reader.child(name);
+    read_section(child, head + name, fields);
   }
 }
 
 }  // namespace
 
-void walk(const YAML::Node& node, const std::string& prefix, const std::vector<Field>& fields,
-          const std::string& what) {
-  walk_impl(node, prefix, fields, what);
+void walk(const YAML::Node& node, const std::vector<Field>& fields) {
+  config::Issues issues;
+  {
+    MapReader reader(node, "", issues);
+    read_section(reader, "", fields);
+  }  // the reader reports unknown keys as it goes out of scope
+  if (!issues.empty()) throw config::ConfigError(std::move(issues));
+}
+
+std::string read_document(const std::string& yaml_text, const std::function<void(const YAML::Node&)>& read) {
+  try {
+    read(YAML::Load(yaml_text));
+    return {};
+  } catch (const config::ConfigError& e) {
+    return e.what();
+  } catch (const YAML::Exception& e) {
+    return std::string("YAML syntax error: ") + e.what();
+  }
 }
 
 }  // namespace licd::estimator::config_schema

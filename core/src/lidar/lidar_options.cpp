@@ -7,7 +7,6 @@
 namespace licd::lidar {
 
 using estimator::config_schema::Field;
-using estimator::config_schema::ParseError;
 
 std::vector<Field> lidar_option_fields(LidarOptions& o, const std::string& prefix, bool filter_level_keys) {
   std::vector<Field> f = {
@@ -53,24 +52,17 @@ std::vector<Field> lidar_option_fields(LidarOptions& o, const std::string& prefi
 
 void check_lidar_options(const LidarOptions& o, const std::string& prefix) {
   if (o.deskew.min_range_m >= o.deskew.max_range_m) {
-    throw ParseError("key '" + prefix + "deskew.max_range_m': must exceed " + prefix + "deskew.min_range_m");
+    estimator::config_schema::fail(prefix + "deskew.max_range_m", "must exceed " + prefix + "deskew.min_range_m");
   }
 }
 
 LidarOptionsResult parse_lidar_options(const std::string& yaml_text) {
   LidarOptionsResult result;
-  try {
-    const YAML::Node root = YAML::Load(yaml_text);
-    if (!root.IsNull()) {
-      estimator::config_schema::walk(root, "", lidar_option_fields(result.options, "", true), "LiDAR options");
-    }
+  result.error = estimator::config_schema::read_document(yaml_text, [&result](const YAML::Node& root) {
+    if (!root.IsNull()) estimator::config_schema::walk(root, lidar_option_fields(result.options, "", true));
     check_lidar_options(result.options, "");
-    result.ok = true;
-  } catch (const ParseError& e) {
-    result.error = e.what();
-  } catch (const YAML::Exception& e) {
-    result.error = std::string("YAML syntax error: ") + e.what();
-  }
+  });
+  result.ok = result.error.empty();
   if (!result.ok) result.options = LidarOptions{};
   return result;
 }

@@ -14,7 +14,7 @@ namespace licd::lidar {
 std::vector<estimator::config_schema::Field> lidar_option_fields(LidarOptions& o, const std::string& prefix,
                                                                  bool filter_level_keys);
 
-// Cross-key checks; throws a ParseError naming the key (with `prefix`).
+// Cross-key checks; throws a config::ConfigError naming the key (with `prefix`).
 void check_lidar_options(const LidarOptions& o, const std::string& prefix);
 
 }  // namespace licd::lidar

@@ -11,7 +11,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "licd/core/estimator/config.hpp"
-#include "licd/daemon/config_schema.hpp"
+#include "licd/core/config/map_reader.hpp"
 
 namespace licd::daemon {
 

@@ -1,9 +1,9 @@
-#include "licd/daemon/config_schema.hpp"
+#include "licd/core/config/map_reader.hpp"
 
 #include <cmath>
 #include <sstream>
 
-namespace licd::daemon::config {
+namespace licd::config {
 namespace {
 
 std::string join_issues(const std::vector<Issue>& issues) {
@@ -184,4 +184,4 @@ YAML::Node MapReader::opaque(const std::string& key) {
   return node ? *node : YAML::Node(YAML::NodeType::Map);
 }
 
-}  // namespace licd::daemon::config
+}  // namespace licd::config

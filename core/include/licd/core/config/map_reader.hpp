@@ -15,7 +15,7 @@
 
 #include <yaml-cpp/yaml.h>
 
-namespace licd::daemon::config {
+namespace licd::config {
 
 struct Issue {
   std::string path;
@@ -115,4 +115,4 @@ std::array<double, N> MapReader::numbers(const std::string& key, double lo, doub
   return out;
 }
 
-}  // namespace licd::daemon::config
+}  // namespace licd::config
