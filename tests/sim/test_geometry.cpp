@@ -191,12 +191,17 @@ TEST(WorldYaml, BadFilesAreRejectedWithTheReason) {
   EXPECT_NE(load("polygons: [{vertices: [[0,0,0],[1,0,0]]}]").find("fewer than 3"), std::string::npos);
   EXPECT_NE(load("polygons: [{vertices: [[0,0,0],[1,0,0],[1,1,0],[0,1,1]]}]").find("planar"), std::string::npos);
   EXPECT_NE(load("polygonz: []").find("unknown key"), std::string::npos);
-  EXPECT_NE(load("boxes: [{center: [0,0,0], size: [1,-1,1]}]").find("positive"), std::string::npos);
-  EXPECT_NE(load("polygons: [{vertices: [[0,0,.nan],[1,0,0],[1,1,0]]}]").find("finite"), std::string::npos);
+  EXPECT_NE(load("boxes: [{center: [0,0,0], size: [1,-1,1]}]").find("boxes[0].size[1]: expected number in"),
+            std::string::npos);
+  EXPECT_NE(load("polygons: [{vertices: [[0,0,.nan],[1,0,0],[1,1,0]]}]").find("polygons[0].vertices[0][2]"),
+            std::string::npos);
+  EXPECT_NE(load("polygons: [{vertices: [[0,0,0],[1,0,0],[1,1,0]], albdo: 0.5}]").find("polygons[0].albdo: unknown key"),
+            std::string::npos);
   EXPECT_NE(load("[1, 2").find("world file"), std::string::npos);
   EXPECT_NE(load("{}").find("no polygons"), std::string::npos);
   EXPECT_NE(load(std::string(100, '[') + std::string(100, ']')).find("nested too deeply"), std::string::npos);
-  EXPECT_NE(load("polygons: [{vertices: [[0,0,0],[1e9,0,0],[1,1,0]]}]").find("beyond"), std::string::npos);
+  EXPECT_NE(load("polygons: [{vertices: [[0,0,0],[1e9,0,0],[1,1,0]]}]").find("polygons[0].vertices[1][0]: expected number in [-10000, 10000]"),
+            std::string::npos);
   // A huge plane is accepted with coarser texels instead of gigabytes of texture.
   EXPECT_EQ(load("polygons: [{vertices: [[-9000,-9000,0],[9000,-9000,0],[9000,9000,0],[-9000,9000,0]]}]"), "accepted");
 }

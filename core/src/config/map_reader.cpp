@@ -1,6 +1,7 @@
 #include "licd/core/config/map_reader.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace licd::config {
@@ -167,10 +168,18 @@ MapReader MapReader::child(const std::string& key) {
 }
 
 void MapReader::for_each(const std::string& key, const std::function<void(MapReader&)>& f) {
+  for_each(key, std::numeric_limits<std::size_t>::max(), f);
+}
+
+void MapReader::for_each(const std::string& key, std::size_t max_items, const std::function<void(MapReader&)>& f) {
   const auto node = lookup(key, false);
   if (!node || node->IsNull()) return;
   if (!node->IsSequence()) {
     error(key, "expected a list, got " + describe(*node));
+    return;
+  }
+  if (node->size() > max_items) {
+    error(key, "more than " + std::to_string(max_items) + " items");
     return;
   }
   for (std::size_t i = 0; i < node->size(); ++i) {

@@ -8,6 +8,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "licd/core/config/map_reader.hpp"
 #include "licd/sim/random.hpp"
 
 namespace licd::sim {
@@ -361,6 +362,30 @@ World load_world_yaml(const std::filesystem::path& path, const TextureStyle& sty
   return parse_world_yaml(text.str(), "world file " + path.string(), style, seed, path.stem().string());
 }
 
+namespace {
+
+Polygon read_polygon(config::MapReader& p) {
+  Polygon poly;
+  for (const auto& v : p.number_lists<3>("vertices", -kMaxWorldCoordinate, kMaxWorldCoordinate, kMaxPolygonVertices)) {
+    poly.vertices_inG.emplace_back(v[0], v[1], v[2]);
+  }
+  poly.albedo = p.number("albedo", 0.0, 1.0, poly.albedo);
+  poly.textured = p.boolean("textured", poly.textured);
+  return poly;
+}
+
+void read_box(config::MapReader& b, std::vector<Polygon>& polygons) {
+  const auto center = b.numbers<3>("center", -kMaxWorldCoordinate, kMaxWorldCoordinate, std::nullopt);
+  const auto size = b.numbers<3>("size", 1e-6, kMaxWorldCoordinate, std::nullopt);
+  const double yaw = b.number("yaw", -1e3, 1e3, 0.0);
+  const double albedo = b.number("albedo", 0.0, 1.0, 0.5);
+  const bool bottom = b.boolean("bottom", false);
+  add_box(polygons, Eigen::Vector3d(center[0], center[1], center[2]), Eigen::Vector3d(size[0], size[1], size[2]),
+          yaw, albedo, bottom);
+}
+
+}  // namespace
+
 World parse_world_yaml(const std::string& text, const std::string& where, const TextureStyle& style,
                        std::uint64_t seed, const std::string& default_name) {
   check_nesting(text, where);
@@ -370,76 +395,22 @@ World parse_world_yaml(const std::string& text, const std::string& where, const 
   } catch (const YAML::Exception& e) {
     throw std::runtime_error(where + ": " + e.what());
   }
-  if (!root.IsMap()) throw std::runtime_error(where + ": top level must be a map");
-  auto vec3 = [&](const YAML::Node& n, const std::string& what) {
-    if (!n.IsSequence() || n.size() != 3) throw std::runtime_error(where + ": " + what + " must be [x, y, z]");
-    Eigen::Vector3d v(n[0].as<double>(), n[1].as<double>(), n[2].as<double>());
-    if (!v.allFinite()) throw std::runtime_error(where + ": " + what + " is not finite");
-    if (v.cwiseAbs().maxCoeff() > kMaxWorldCoordinate) {
-      throw std::runtime_error(where + ": " + what + " lies beyond " + std::to_string(kMaxWorldCoordinate) + " m");
-    }
-    return v;
-  };
-  auto list = [&](const char* key) {
-    const YAML::Node n = root[key];
-    if (n && !n.IsSequence()) throw std::runtime_error(where + ": '" + key + "' must be a list");
-    if (n && n.size() > kMaxWorldPolygons) throw std::runtime_error(where + ": too many entries in '" + key + "'");
-    return n;
-  };
+  config::Issues issues;
   TextureStyle s = style;
   std::vector<Polygon> polygons;
   std::string name;
-  try {
-    for (const auto& kv : root) {
-      const auto key = kv.first.as<std::string>();
-      if (key != "name" && key != "texture" && key != "polygons" && key != "boxes") {
-        throw std::runtime_error(where + ": unknown key '" + key + "'");
-      }
-    }
-    if (root["texture"]) {
-      const YAML::Node t = root["texture"];
-      if (!t.IsMap()) throw std::runtime_error(where + ": 'texture' must be a map");
-      if (t["texel_size"]) s.texel_size_m = t["texel_size"].as<double>();
-      if (t["patches_per_m2"]) s.patches_per_m2 = t["patches_per_m2"].as<double>();
-      if (!(s.texel_size_m >= 0.001 && s.texel_size_m <= 10.0) || !(s.patches_per_m2 >= 0.0 && s.patches_per_m2 <= 1000.0)) {
-        throw std::runtime_error(where + ": texture.texel_size must be in [0.001, 10] m, patches_per_m2 in [0, 1000]");
-      }
-    }
-    std::size_t index = 0;
-    for (const auto& p : list("polygons")) {
-      const std::string what = "polygons[" + std::to_string(index++) + "]";
-      if (!p.IsMap()) throw std::runtime_error(where + ": " + what + " must be a map");
-      Polygon poly;
-      const YAML::Node vertices = p["vertices"];
-      if (!vertices || !vertices.IsSequence() || vertices.size() > kMaxPolygonVertices) {
-        throw std::runtime_error(where + ": " + what + ".vertices must be a list of at most " +
-                                 std::to_string(kMaxPolygonVertices) + " points");
-      }
-      for (const auto& v : vertices) poly.vertices_inG.push_back(vec3(v, what + ".vertices"));
-      if (p["albedo"]) poly.albedo = p["albedo"].as<double>();
-      if (p["textured"]) poly.textured = p["textured"].as<bool>();
-      if (!(poly.albedo >= 0.0 && poly.albedo <= 1.0)) throw std::runtime_error(where + ": " + what + ".albedo not in [0, 1]");
-      polygons.push_back(std::move(poly));
-    }
-    index = 0;
-    for (const auto& b : list("boxes")) {
-      const std::string what = "boxes[" + std::to_string(index++) + "]";
-      if (!b.IsMap()) throw std::runtime_error(where + ": " + what + " must be a map");
-      const Eigen::Vector3d size = vec3(b["size"], what + ".size");
-      if ((size.array() <= 0.0).any()) throw std::runtime_error(where + ": " + what + ".size must be positive");
-      const double yaw = b["yaw"] ? b["yaw"].as<double>() : 0.0;
-      const double albedo = b["albedo"] ? b["albedo"].as<double>() : 0.5;
-      if (!std::isfinite(yaw) || !(albedo >= 0.0 && albedo <= 1.0)) {
-        throw std::runtime_error(where + ": " + what + ": yaw must be finite, albedo in [0, 1]");
-      }
-      add_box(polygons, vec3(b["center"], what + ".center"), size, yaw, albedo, b["bottom"] && b["bottom"].as<bool>());
-    }
-    if (polygons.size() > kMaxWorldPolygons) throw std::runtime_error(where + ": too many polygons");
-    name = root["name"] ? root["name"].as<std::string>() : default_name;
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(where + ": " + e.what());
-  }
+  {
+    config::MapReader doc(root, "", issues);
+    name = doc.string("name", default_name);
+    config::MapReader texture = doc.child("texture");
+    s.texel_size_m = texture.number("texel_size", 0.001, 10.0, s.texel_size_m);
+    s.patches_per_m2 = texture.number("patches_per_m2", 0.0, 1000.0, s.patches_per_m2);
+    doc.for_each("polygons", kMaxWorldPolygons, [&](config::MapReader& p) { polygons.push_back(read_polygon(p)); });
+    doc.for_each("boxes", kMaxWorldPolygons, [&](config::MapReader& b) { read_box(b, polygons); });
+  }  // unknown keys are reported here
+  if (!issues.empty()) throw std::runtime_error(where + ": " + config::ConfigError(std::move(issues)).what());
   if (polygons.empty()) throw std::runtime_error(where + ": no polygons");
+  if (polygons.size() > kMaxWorldPolygons) throw std::runtime_error(where + ": too many polygons");
   try {
     return World(name, std::move(polygons), s, seed);
   } catch (const std::invalid_argument& e) {

@@ -62,6 +62,10 @@ class MapReader {
   template <std::size_t N>
   std::array<double, N> numbers(const std::string& key, double lo, double hi,
                                 std::optional<std::array<double, N>> fallback);
+  // A list of at most `max_items` lists of N numbers, each in [lo, hi].
+  template <std::size_t N>
+  std::vector<std::array<double, N>> number_lists(const std::string& key, double lo, double hi,
+                                                  std::size_t max_items);
   // A list of integers, each in [lo, hi] (any length).
   std::vector<std::int64_t> integers(const std::string& key, std::int64_t lo, std::int64_t hi);
 
@@ -69,6 +73,8 @@ class MapReader {
   MapReader child(const std::string& key);
   // Calls f for each mapping of a sequence, with paths key[0], key[1], ...
   void for_each(const std::string& key, const std::function<void(MapReader&)>& f);
+  // Calls f for each mapping of a sequence of at most `max_items` (longer: an error, no calls).
+  void for_each(const std::string& key, std::size_t max_items, const std::function<void(MapReader&)>& f);
   // A sub-tree handed unchecked to another validator (e.g. the estimator's own).
   YAML::Node opaque(const std::string& key);
 
@@ -77,6 +83,9 @@ class MapReader {
 
  private:
   std::optional<YAML::Node> lookup(const std::string& key, bool required);
+  // `node` as N numbers in [lo, hi] into `out`; false (with an error at `key`) when it is not.
+  template <std::size_t N>
+  bool read_numbers(const YAML::Node& node, const std::string& key, double lo, double hi, std::array<double, N>& out);
 
   YAML::Node node_;
   std::string path_;
@@ -92,25 +101,49 @@ std::string format_number(double v);
 std::string describe(const YAML::Node& node);
 
 template <std::size_t N>
+bool MapReader::read_numbers(const YAML::Node& node, const std::string& key, double lo, double hi,
+                             std::array<double, N>& out) {
+  if (!node.IsSequence() || node.size() != N) {
+    error(key, "expected a list of " + std::to_string(N) + " numbers, got " + describe(node));
+    return false;
+  }
+  bool ok = true;
+  for (std::size_t i = 0; i < N; ++i) {
+    double v = 0;
+    const YAML::Node item = node[i];
+    if (!item.IsScalar() || !YAML::convert<double>::decode(item, v) || !std::isfinite(v) || v < lo || v > hi) {
+      error(key + "[" + std::to_string(i) + "]",
+            "expected number in [" + format_number(lo) + ", " + format_number(hi) + "], got " + describe(item));
+      ok = false;
+      continue;
+    }
+    out[i] = v;
+  }
+  return ok;
+}
+
+template <std::size_t N>
 std::array<double, N> MapReader::numbers(const std::string& key, double lo, double hi,
                                          std::optional<std::array<double, N>> fallback) {
   std::array<double, N> out = fallback.value_or(std::array<double, N>{});
   const auto node = lookup(key, !fallback);
+  if (node) read_numbers(*node, key, lo, hi, out);
+  return out;
+}
+
+template <std::size_t N>
+std::vector<std::array<double, N>> MapReader::number_lists(const std::string& key, double lo, double hi,
+                                                           std::size_t max_items) {
+  std::vector<std::array<double, N>> out;
+  const auto node = lookup(key, true);
   if (!node) return out;
-  const std::string range = "expected a list of " + std::to_string(N) + " numbers";
-  if (!node->IsSequence() || node->size() != N) {
-    error(key, range + ", got " + describe(*node));
+  if (!node->IsSequence() || node->size() > max_items) {
+    error(key, "expected a list of at most " + std::to_string(max_items) + " items, got " + describe(*node));
     return out;
   }
-  for (std::size_t i = 0; i < N; ++i) {
-    double v = 0;
-    const YAML::Node item = (*node)[i];
-    if (!item.IsScalar() || !YAML::convert<double>::decode(item, v) || !std::isfinite(v) || v < lo || v > hi) {
-      error(key + "[" + std::to_string(i) + "]",
-            "expected number in [" + format_number(lo) + ", " + format_number(hi) + "], got " + describe(item));
-      continue;
-    }
-    out[i] = v;
+  for (std::size_t i = 0; i < node->size(); ++i) {
+    std::array<double, N> item{};
+    if (read_numbers((*node)[i], key + "[" + std::to_string(i) + "]", lo, hi, item)) out.push_back(item);
   }
   return out;
 }
