@@ -13,6 +13,7 @@ packages=(
   libcli11-dev libspdlog-dev libsystemd-dev
   socat tcpdump python3 python3-matplotlib
   python3-canmatrix nodejs
+  user-mode-linux can-utils kmod iproute2   # SocketCAN test in a UML guest (tests/daemon/can_vm)
 )
 
 missing=()

@@ -81,3 +81,6 @@ if(TARGET lic-sim AND TARGET licd_eval)
   target_compile_definitions(test_licd_hil PRIVATE LICD_EXE="$<TARGET_FILE:licd>" LICD_SIM_EXE="$<TARGET_FILE:lic-sim>")
   add_dependencies(test_licd_hil licd lic-sim)
 endif()
+
+# SocketCAN in a user-mode Linux guest: licd's CAN output on vcan0, decoded by canmatrix.
+add_subdirectory(can_vm)
