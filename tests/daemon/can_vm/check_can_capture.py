@@ -5,7 +5,7 @@ else is; every frame's E2E CRC-8 (data id from E2E_DataID) is valid; alive count
 one per frame, 0..14; the cycle time is the configured GenMsgCycleTime; the classic frames of a
 cycle and the FD frame carry the same pose; and the decoded poses follow lic-sim's ground truth
 (posyaw-aligned: the estimator's world differs from lic-sim's by yaw and position).
-Usage: check_can_capture.py licd.dbc candump.log groundtruth.txt duration_s replay_wall_s
+Usage: check_can_capture.py licd.dbc candump.log groundtruth.txt duration_s
 """
 import bisect
 import math
@@ -267,16 +267,20 @@ class Checker:
 
 
 def main():
-    dbc, log, groundtruth, duration_s, replay_s = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4]), float(sys.argv[5])
+    dbc, log, groundtruth, duration_s = sys.argv[1], sys.argv[2], sys.argv[3], float(sys.argv[4])
     checker = Checker(canmatrix.formats.loadp_flat(dbc))
     frames = read_candump(log)
     print(f"candump: {len(frames)} frames")
     by_name = checker.frames_match_the_dbc(frames)
     if by_name.get("LICD_PoseFD"):
-        real_time = replay_s < 1.25 * duration_s + 1.0
+        # Did the poses keep up with the wall clock (pose time vs bus time)?
+        fd = by_name["LICD_PoseFD"]
+        pace = (int(fd[-1][1]["TimeMs"]) - int(fd[0][1]["TimeMs"])) / 1000.0 / max(fd[-1][0] - fd[0][0], 1e-9)
+        real_time = pace > 0.95
+        print(f"pose time advanced {pace:.2f} s per s on the bus")
         if not real_time:
-            print(f"NOTE: the guest replayed {duration_s} s in {replay_s} s (CPU-starved machine): the cycle "
-                  "time is checked only for not being shorter than configured")
+            print("NOTE: the guest fell behind real time (CPU-starved machine): the cycle time is "
+                  "checked only for not being shorter than configured")
         checker.cycle_time_is_configured(by_name, real_time)
         classic = checker.classic_cycles(by_name)
         checker.classic_and_fd_agree(classic, by_name["LICD_PoseFD"])

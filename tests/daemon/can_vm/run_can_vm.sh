@@ -51,6 +51,4 @@ setup=$(grep -m1 "setup failed" <<<"$guest") && skip "no SocketCAN in the UML gu
 echo "--- licd:"
 cat "$dir/licd_err.txt"
 grep -q "licd exit 0" <<<"$guest" || fail "licd did not run to its end in the guest (console: $(tail -n3 "$dir/console.txt"))"
-at() { sed -n "s/^$1 at uptime \([0-9.]*\) s$/\1/p" <<<"$guest"; }
-replay_s=$(awk -v a="$(at "licd start")" -v b="$(at "licd exit 0")" 'BEGIN { printf "%.2f", b - a }')
-/usr/bin/python3 "$here/check_can_capture.py" "$dbc" "$dir/candump.log" "$dir/rec/groundtruth.txt" $duration_s "$replay_s"
+/usr/bin/python3 "$here/check_can_capture.py" "$dbc" "$dir/candump.log" "$dir/rec/groundtruth.txt" $duration_s
