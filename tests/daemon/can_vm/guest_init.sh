@@ -5,8 +5,10 @@
 # $canvm_dir/guest.txt; "setup failed" (no SocketCAN in this guest) vs "licd exit N".
 # Environment from the UML command line: canvm_dir, canvm_licd.
 export PATH=/usr/sbin:/usr/bin:/sbin:/bin
-# UML keeps only the x87/SSE state of a process (uml_fpregs_shim.cpp): no AVX in glibc.
+# UML keeps only the x87/SSE state of a process (uml_fpregs_shim.cpp): no AVX in glibc's or
+# OpenCV's run-time dispatched functions (licd's own code is baseline x86-64).
 export GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX,-AVX2,-AVX512F,-AVX512VL,-AVX512BW,-AVX512DQ,-AVX512CD,-EVEX,-FMA,-BMI2
+export OPENCV_CPU_DISABLE=AVX,FP16,AVX2,FMA3  # the AVX ones this OpenCV build dispatches to
 dir=$canvm_dir
 log=$dir/guest.txt
 say() { echo "$*" >>"$log"; }
