@@ -226,9 +226,9 @@ class Checker:
         span_s = (int(rows[-1]["TimeMs"]) - int(rows[0]["TimeMs"])) / 1000.0 if rows else 0.0
         rate = (seqs[-1] - seqs[0]) / span_s if span_s > 0 else 0.0
         self.expect(abs(rate - 200.0) < 10.0, f"pose sequence advances {rate:.1f} per second of pose time")
+        # Known (not saturated at 65.535 m), below 1 m, not all zero (sub-mm ones round to 0).
         stds = [float(d[k]) for d in rows for k in ("PosStdX", "PosStdY", "PosStdZ")]
-        self.expect(stds and 0 < min(stds) and max(stds) < 1.0,
-                    f"position std in [{min(stds, default=0)}, {max(stds, default=0)}] m")
+        self.expect(stds and 0 < max(stds) < 1.0, f"position std in [{min(stds, default=0)}, {max(stds, default=0)}] m")
         return rows
 
     def poses_follow_the_groundtruth(self, rows, gt):
