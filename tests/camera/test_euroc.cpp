@@ -70,6 +70,28 @@ TEST(EurocWriter, RoundTripsThroughTheReaderWithStrides) {
   EXPECT_EQ(reader.stats().frames, 2u);
 }
 
+TEST(EurocWriter, PgmHoldsTheSamePixelsAsPng) {
+  TempDir dir;
+  const GrayImage a = gradient(63, 21, 80, 50);
+  for (const auto format : {ImageFormat::Png, ImageFormat::Pgm}) {
+    const auto cam = dir.path() / (format == ImageFormat::Pgm ? "pgm" : "png");
+    {
+      EurocWriter writer(cam, format);
+      ASSERT_TRUE(writer.write(7, a));
+      writer.close();
+    }
+    const std::string name = format == ImageFormat::Pgm ? "7.pgm" : "7.png";
+    std::ifstream image(cam / "data" / name, std::ios::binary);
+    std::string magic(2, ' ');
+    image.read(magic.data(), 2);
+    EXPECT_EQ(magic, format == ImageFormat::Pgm ? "P5" : "\x89P") << name;
+    EurocReader reader(cam);
+    auto frame = reader.next();
+    ASSERT_TRUE(frame) << name;
+    expect_same_pixels(frame->image, a);
+  }
+}
+
 TEST(EurocCsv, CountsBadRowsAndSortsOutOfOrderOnes) {
   EurocReaderStats stats;
   const auto entries = parse_euroc_csv(

@@ -10,7 +10,6 @@ V1_01, against 40-96 % for the other components), hence the mild thresholds.
 
   e2e_degenerate_calibration.py SOURCE_DIR BIN_DIR OUT_DIR TRAJECTORY SEEDS DURATION_S
 """
-import math
 import pathlib
 import subprocess
 import sys
@@ -18,8 +17,10 @@ import sys
 import numpy as np
 import yaml
 
-COMPONENTS = ["rot x", "rot y", "rot z", "p x", "p y", "p z", "dt"]
-CONVERGED_RATIO = 0.97     # final sigma / prior sigma of an observable component: at most
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "tools/montecarlo"))
+# CONVERGED_RATIO: final sigma / prior sigma of an observable component, at most
+from calib_convergence import COMPONENTS, CONVERGED_RATIO, errors, lidar_samples  # noqa: E402
+
 STILL_FALLING_RATIO = 0.99  # final sigma / sigma at half time of an observable component: at most
 UNOBSERVABLE_RATIO = 0.99   # final sigma / prior sigma of p_IinL.z: at least
 failures = []
@@ -29,37 +30,6 @@ def check(condition, message):
     print(("ok:   " if condition else "FAIL: ") + message)
     if not condition:
         failures.append(message)
-
-
-def so3_log(R):
-    c = max(-1.0, min(1.0, (np.trace(R) - 1.0) / 2.0))
-    angle = math.acos(c)
-    w = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
-    return 0.5 * w if angle < 1e-9 else angle / (2.0 * math.sin(angle)) * w
-
-
-def quat_to_R(qx, qy, qz, qw):
-    x, y, z, w = np.array([qx, qy, qz, qw]) / np.linalg.norm([qx, qy, qz, qw])
-    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
-
-
-def lidar_samples(calib_file):
-    rows = []
-    for line in calib_file.read_text().splitlines():
-        f = line.split()
-        if f and not line.startswith("#") and f[1] == "lidar0":
-            rows.append([float(x) for x in f[2:]])
-    return rows
-
-
-def errors(sample, truth):
-    """true - estimate in the CALIB.txt conventions (docs/evaluation.md)."""
-    R_ItoL_true = np.array(truth["R_ItoL"], dtype=float).reshape(3, 3)
-    d_theta = so3_log(quat_to_R(*sample[0:4]) @ R_ItoL_true.T)
-    d_p = np.array(truth["p_IinL"], dtype=float) - np.array(sample[4:7])
-    return np.concatenate([d_theta, d_p, [float(truth["dt_LtoI"]) - sample[7]]])
 
 
 def main():
@@ -79,7 +49,7 @@ def main():
     for seed in range(1, seeds + 1):
         run = out / f"LI_bad_w_calib/seed{seed:02d}"
         truth = yaml.safe_load((run / "calibration.yaml").read_text())["lidar0"]
-        samples = lidar_samples(run / "CALIB.txt")
+        samples = [row[1:] for row in lidar_samples(run / "CALIB.txt")]  # without t
         check(len(samples) > 20, f"seed {seed}: {len(samples)} LiDAR calibration samples")
         if len(samples) < 2:
             continue

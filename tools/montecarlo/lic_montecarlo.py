@@ -15,22 +15,28 @@ only changes estimator.yaml). Six estimator configurations are derived from that
   (LI bad w/ calib   IMU + LiDAR only, perturbed, on: --configs LI_bad_w_calib, with --yaw-only
                      the paper's degenerate-motion experiment)
 
+Simulations and replays share one pool of --jobs slots (longest job first, no phase barrier:
+a seed's replays are ready as soon as its recording is), and lic-sim writes only the streams the
+selected configurations use, with uncompressed images (PGM: the same pixels, far cheaper to
+decode in every replay than noisy PNGs). OUT/run.json records every job's wall and CPU time.
+
 Every (seed, configuration) is replayed by lic-replay (--jobs in parallel), evaluated by lic-eval
 (ATE posyaw, NEES first-pose aligned, docs/evaluation.md), and the MSCKF / SLAM planes per scan
 come from lic-replay's STATS.csv. The table goes to stdout, OUT/table.md and, with --results,
 to a Markdown report beside the paper's numbers (docs/results.md).
 """
 import argparse
-import concurrent.futures
 import copy
 import csv
 import datetime
+import heapq
 import json
 import math
 import os
 import pathlib
 import subprocess
 import sys
+import threading
 import time
 
 import yaml
@@ -77,15 +83,25 @@ def log(msg):
 
 
 def run(cmd, log_file):
+    """Runs cmd, its output to log_file; returns its CPU time (user + system, s)."""
     with open(log_file, "w") as f:
-        r = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT)
-    if r.returncode != 0:
-        raise RuntimeError(f"{' '.join(map(str, cmd))} exited with {r.returncode} (log: {log_file})")
+        p = subprocess.Popen(cmd, stdout=f, stderr=subprocess.STDOUT)
+        _, status, usage = os.wait4(p.pid, 0)
+    p.returncode = os.waitstatus_to_exitcode(status)
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(map(str, cmd))} exited with {p.returncode} (log: {log_file})")
+    return usage.ru_utime + usage.ru_stime
 
 
-def simulate(args, seed, sim_dir):
+def streams(configs):
+    """The sensors any selected configuration replays: lic-sim renders nothing else (the
+    streams have their own random generators, so the others' bytes do not change)."""
+    return {s for c in configs for s in c[3].split(",")}
+
+
+def simulate(args, seed, sim_dir, sensors):
     if (sim_dir / "estimator.yaml").exists() and (sim_dir / "recording.yaml").exists() and args.reuse:
-        return
+        return 0.0
     sim_dir.mkdir(parents=True, exist_ok=True)
     cmd = ["nice", "-n", str(args.nice), str(args.sim_exe), "--out", str(sim_dir),
            "--trajectory", str(args.trajectory), "--world", "room", "--seed", str(seed),
@@ -94,7 +110,9 @@ def simulate(args, seed, sim_dir):
         cmd += ["--duration", str(args.duration)]
     if args.yaw_only:
         cmd += ["--yaw-only"]
-    run(cmd, sim_dir.parent / f"{sim_dir.name}.sim.log")
+    cmd += ["--image-format", "pgm"] if "camera" in sensors else ["--no-camera"]
+    cmd += [] if "lidar" in sensors else ["--no-lidar"]
+    return run(cmd, sim_dir.parent / f"{sim_dir.name}.sim.log")
 
 
 def derive_config(sim_dir, source, online, out_file):
@@ -129,9 +147,7 @@ def replay(args, sim_dir, run_dir, config_row):
            "--sensors", sensors, "--trajectory-out", str(run_dir / "EST.txt"),
            "--covariance-out", str(run_dir / "COV.txt"), "--calibration-out", str(run_dir / "CALIB.txt"),
            "--stats-out", str(run_dir / "STATS.csv")]
-    t0 = time.monotonic()
-    run(cmd, run_dir / "replay.log")
-    return time.monotonic() - t0
+    return run(cmd, run_dir / "replay.log")
 
 
 def planes_per_scan(run_dirs):
@@ -238,23 +254,105 @@ do not edit by hand, rerun it.
     path.write_text(text)
 
 
+# Rough CPU cost of a job (s per 100 s of V1_01, measured): the pool starts the longest ready
+# job first, so that the run does not end with one core waiting for a long job on the other.
+SIM_COST = {True: 32.0, False: 9.0}  # with / without the camera
+REPLAY_COST = {"true w/ calib": 15.0, "bad w/ calib": 15.0, "bad w/o calib": 15.0, "true w/o calib": 15.0,
+               "IC true w/o calib": 11.0, "LI true w/ calib": 7.0, "LI bad w/ calib": 7.0}
+
+
+class Pool:
+    """Runs jobs on `slots` threads, the costliest ready job first. A job is (cost, label, fn);
+    fn returns its CPU time and the jobs it makes ready (a recording: its replays). There is no
+    phase barrier: a core never waits while any job is ready."""
+
+    def __init__(self, slots):
+        self.slots, self.ready, self.running, self.order = slots, [], 0, 0
+        self.done, self.error = [], None
+        self.cond = threading.Condition()
+
+    def add(self, cost, label, fn):
+        with self.cond:
+            heapq.heappush(self.ready, (-cost, self.order, label, fn))
+            self.order += 1
+            self.cond.notify_all()
+
+    def _next(self):
+        with self.cond:
+            while not self.ready and self.running and self.error is None:
+                self.cond.wait()
+            if self.error is not None or not self.ready:
+                return None
+            self.running += 1
+            return heapq.heappop(self.ready)[2:]
+
+    def _work(self):
+        while (job := self._next()) is not None:
+            label, fn = job
+            t0 = time.monotonic()
+            try:
+                cpu_s, follow = fn()
+            except Exception as e:  # noqa: BLE001  (re-raised by run())
+                with self.cond:
+                    self.error, self.running = e, self.running - 1
+                    self.cond.notify_all()
+                return
+            wall_s = time.monotonic() - t0
+            log(f"{label}: {wall_s:.0f} s wall, {cpu_s:.0f} s CPU")
+            with self.cond:
+                self.done.append({"job": label, "wall_s": round(wall_s, 1), "cpu_s": round(cpu_s, 1)})
+            for f in follow:
+                self.add(*f)
+            with self.cond:
+                self.running -= 1
+                self.cond.notify_all()
+
+    def run(self):
+        threads = [threading.Thread(target=self._work) for _ in range(self.slots)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        if self.error is not None:
+            raise self.error
+        return self.done
+
+
+def cpu_summary(done):
+    """CPU seconds per job kind: 'sim' and each row's replays."""
+    total = {}
+    for d in done:
+        kind = d["job"].split(" seed ")[0]
+        total[kind] = round(total.get(kind, 0.0) + d["cpu_s"], 1)
+    return total
+
+
 def simulate_and_replay(args, seeds, sim_dirs, configs):
     t0 = time.monotonic()
     commit, date = git_commit(), utc_now()
-    with concurrent.futures.ThreadPoolExecutor(args.jobs) as pool:
-        # Each replay waits for its recording; recordings and replays share the job slots.
-        sims = {s: pool.submit(simulate, args, s, d) for s, d in sim_dirs.items()}
-        for f in sims.values():
-            f.result()
-        log(f"{len(sims)} recordings in {time.monotonic() - t0:.0f} s")
-        jobs = {}
-        for c in configs:
-            for s in seeds:
-                jobs[(c[0], s)] = pool.submit(replay, args, sim_dirs[s], args.out / slug(c[0]) / f"seed{s:02d}", c)
-        for (name, s), f in jobs.items():
-            log(f"{name} seed {s}: replay {f.result():.0f} s")
-    info = {"commit": commit, "date": date, "wall_s": time.monotonic() - t0, "jobs": args.jobs}
-    (args.out / "run.json").write_text(json.dumps(info) + "\n")
+    sensors = streams(configs)
+    scale = (args.duration or 150.0) / 100.0
+
+    def replay_job(s, c):
+        run_dir = args.out / slug(c[0]) / f"seed{s:02d}"
+        return (REPLAY_COST[c[0]] * scale, f"{c[0]} seed {s}: replay",
+                lambda: (replay(args, sim_dirs[s], run_dir, c), []))
+
+    def sim_job(s):
+        def fn():
+            return simulate(args, s, sim_dirs[s], sensors), [replay_job(s, c) for c in configs]
+        return (SIM_COST["camera" in sensors] * scale, f"sim seed {s}: simulation", fn)
+
+    pool = Pool(args.jobs)
+    for s in seeds:
+        pool.add(*sim_job(s))
+    done = pool.run()
+    wall_s = time.monotonic() - t0
+    cpu = cpu_summary(done)
+    log(f"{len(done)} jobs in {wall_s:.0f} s wall, {sum(cpu.values()):.0f} s CPU: "
+        + ", ".join(f"{k} {v:.0f} s" for k, v in cpu.items()))
+    info = {"commit": commit, "date": date, "wall_s": wall_s, "jobs": args.jobs, "cpu_s": cpu, "job_times": done}
+    (args.out / "run.json").write_text(json.dumps(info, indent=1) + "\n")
 
 
 def main():

@@ -67,7 +67,8 @@ std::vector<EurocEntry> parse_euroc_csv(const std::string& text, EurocReaderStat
 
 // ---- EurocWriter ----
 
-EurocWriter::EurocWriter(const std::filesystem::path& cam_dir) : cam_dir_(cam_dir) {
+EurocWriter::EurocWriter(const std::filesystem::path& cam_dir, ImageFormat format)
+    : cam_dir_(cam_dir), extension_(format == ImageFormat::Pgm ? ".pgm" : ".png") {
   std::filesystem::create_directories(cam_dir_ / "data");
   csv_.open(cam_dir_ / "data.csv", std::ios::binary | std::ios::trunc);
   if (!csv_) throw std::runtime_error("euroc: cannot create " + (cam_dir_ / "data.csv").string());
@@ -79,8 +80,8 @@ bool EurocWriter::write(std::int64_t stamp_ns, const GrayImage& image) {
     ++stats_.rejected;
     return false;
   }
-  const std::string name = std::to_string(stamp_ns) + ".png";
-  if (!write_gray_png(cam_dir_ / "data" / name, image)) {
+  const std::string name = std::to_string(stamp_ns) + extension_;
+  if (!write_gray_image(cam_dir_ / "data" / name, image)) {
     ++stats_.rejected;
     return false;
   }

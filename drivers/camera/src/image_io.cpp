@@ -1,4 +1,4 @@
-// The only place the EuRoC code touches OpenCV: PNG encode/decode.
+// The only place the EuRoC code touches OpenCV: image encode/decode (PNG, PGM).
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -7,7 +7,7 @@
 
 namespace licd::camera {
 
-bool write_gray_png(const std::filesystem::path& file, const GrayImage& image) {
+bool write_gray_image(const std::filesystem::path& file, const GrayImage& image) {
   if (!gray_image_valid(image)) return false;
   try {
     return cv::imwrite(file.string(), gray_image_as_mat(image));

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   std::string trajectory;
   bool no_camera = false, no_lidar = false, live = false;
   std::string lidar_model = "vlp16";
+  std::string image_format = "png";
   licd::sim::LiveOptions live_options;
   std::string imu_device, image_dir;
 
@@ -51,6 +52,8 @@ int main(int argc, char** argv) {
   app.add_option("--lidar-model", lidar_model, "vlp16 | puck-hires")->check(CLI::IsMember({"vlp16", "puck-hires"}))->capture_default_str();
   app.add_option("--camera-rate", config.camera_rate_hz, "Camera rate, Hz")->capture_default_str();
   app.add_flag("--no-camera", no_camera, "No camera stream");
+  app.add_option("--image-format", image_format, "png (EuRoC) | pgm (same pixels, uncompressed: cheaper to replay)")
+      ->check(CLI::IsMember({"png", "pgm"}))->capture_default_str();
   app.add_flag("--no-lidar", no_lidar, "No LiDAR stream");
   app.add_flag("--perturb-calib", config.perturb_calib, "estimator.yaml starts from a perturbed calibration (paper's magnitudes)");
   app.add_flag("--yaw-only", config.yaw_only, "Remove roll and pitch (1-axis rotation degenerate motion)");
@@ -65,6 +68,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   config.camera = !no_camera;
+  config.camera_pgm = image_format == "pgm";
   config.lidar = !no_lidar;
   config.lidar_options.model = lidar_model == "vlp16" ? licd::vlp16::Model::Vlp16 : licd::vlp16::Model::PuckHiRes;
   if (!trajectory.empty()) config.trajectory = trajectory;

@@ -339,7 +339,10 @@ RunSummary write_recording(const Scenario& scenario, const std::filesystem::path
   if (c.lidar) lidar = std::make_unique<recording::UdpPcapWriter>(dir / "lidar.pcap", manifest.monotonic_to_realtime_ns);
   recording::SerialCaptureWriter imu_writer(dir / "imu.pcap", manifest.monotonic_to_realtime_ns);
   std::unique_ptr<recording::EurocImageWriter> camera;
-  if (c.camera) camera = std::make_unique<recording::EurocImageWriter>(dir / "cam0");
+  if (c.camera) {
+    camera = std::make_unique<recording::EurocImageWriter>(
+        dir / "cam0", c.camera_pgm ? licd::camera::ImageFormat::Pgm : licd::camera::ImageFormat::Png);
+  }
   TruthWriter truth(dir);
 
   Simulation sim(scenario, [&truth](std::int64_t t_ns, const ImuTruthSample& s) { truth.write(t_ns, s); });

@@ -25,6 +25,7 @@ struct SimConfig {
   double imu_rate_hz = 200.0;
   double camera_rate_hz = 10.0;
   bool camera = true;
+  bool camera_pgm = false;      // cam0/data/*.pgm instead of *.png (same pixels, cheaper to decode)
   bool lidar = true;
   bool perturb_calib = false;
   double time_offset_s = 0.01;  // dt_CtoI and dt_LtoI

@@ -1,6 +1,6 @@
 #pragma once
 // EuRoC / ASL camera directories:  <cam_dir>/data.csv  ("#timestamp [ns],filename")
-// and <cam_dir>/data/<timestamp>.png. No OpenCV in this header.
+// and <cam_dir>/data/<timestamp>.png (or .pgm). No OpenCV in this header.
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -17,10 +17,15 @@ struct EurocWriterStats {
   std::uint64_t rejected = 0;  // empty image, stamp not increasing, or encoder/disk failure
 };
 
-// Writes 8-bit grayscale PNGs and data.csv. Stamps must increase (they name the files).
+// Png: EuRoC's own format. Pgm: the same pixels uncompressed (binary P5), for simulated
+// recordings replayed many times: decoding a noisy PNG costs far more than reading 360 KB.
+enum class ImageFormat { Png, Pgm };
+
+// Writes 8-bit grayscale images and data.csv. Stamps must increase (they name the files).
 class EurocWriter {
  public:
-  explicit EurocWriter(const std::filesystem::path& cam_dir);  // creates cam_dir/data
+  explicit EurocWriter(const std::filesystem::path& cam_dir,
+                       ImageFormat format = ImageFormat::Png);  // creates cam_dir/data
   bool write(std::int64_t stamp_ns, const GrayImage& image);  // false (counted) if refused
   void close();
   const EurocWriterStats& stats() const { return stats_; }
@@ -28,6 +33,7 @@ class EurocWriter {
 
  private:
   std::filesystem::path cam_dir_;
+  const char* extension_;
   std::ofstream csv_;
   std::optional<std::int64_t> last_stamp_ns_;
   EurocWriterStats stats_;
@@ -73,8 +79,9 @@ class EurocReader {
   EurocReaderStats stats_;
 };
 
-// Image file helpers (OpenCV inside): 8-bit grayscale PNG in and out.
-bool write_gray_png(const std::filesystem::path& file, const GrayImage& image);
+// Image file helpers (OpenCV inside): 8-bit grayscale in and out, the format from the file's
+// extension (.png, .pgm).
+bool write_gray_image(const std::filesystem::path& file, const GrayImage& image);
 // Empty image if absent or undecodable; colour images are converted to gray.
 GrayImage read_gray_image(const std::filesystem::path& file);
 
