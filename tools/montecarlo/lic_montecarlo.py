@@ -254,11 +254,12 @@ do not edit by hand, rerun it.
     path.write_text(text)
 
 
-# Rough CPU cost of a job (s per 100 s of V1_01, measured): the pool starts the longest ready
-# job first, so that the run does not end with one core waiting for a long job on the other.
-SIM_COST = {True: 32.0, False: 9.0}  # with / without the camera
-REPLAY_COST = {"true w/ calib": 15.0, "bad w/ calib": 15.0, "bad w/o calib": 15.0, "true w/o calib": 15.0,
-               "IC true w/o calib": 11.0, "LI true w/ calib": 7.0, "LI bad w/ calib": 7.0}
+# CPU cost of a job, s per 100 s of V1_01 (measured on the whole V1_01, 2 seeds, docs/evaluation.md):
+# the pool starts the costliest ready job first, so the run ends on short jobs, not with one
+# core waiting for a long one on the other.
+SIM_COST = {True: 33.0, False: 9.0}  # with / without the camera
+REPLAY_COST = {"true w/ calib": 16.0, "bad w/ calib": 16.0, "bad w/o calib": 14.5, "true w/o calib": 14.5,
+               "IC true w/o calib": 7.0, "LI true w/ calib": 7.0, "LI bad w/ calib": 7.0}
 
 
 class Pool:
