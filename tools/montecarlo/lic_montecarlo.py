@@ -100,7 +100,10 @@ def streams(configs):
 
 
 def simulate(args, seed, sim_dir, sensors):
-    if (sim_dir / "estimator.yaml").exists() and (sim_dir / "recording.yaml").exists() and args.reuse:
+    # A recording is reused only if it has every stream the rows need (an LI-only one has no cam0).
+    needed = ["estimator.yaml", "recording.yaml"] + (["cam0"] if "camera" in sensors else []) \
+        + (["lidar.pcap"] if "lidar" in sensors else [])
+    if args.reuse and all((sim_dir / f).exists() for f in needed):
         return 0.0
     sim_dir.mkdir(parents=True, exist_ok=True)
     cmd = ["nice", "-n", str(args.nice), str(args.sim_exe), "--out", str(sim_dir),
