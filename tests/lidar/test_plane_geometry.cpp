@@ -1,6 +1,7 @@
 // Plane geometry: the normal-based association test (Eq. (11)-(13)), plane initialization
 // (Sec. III-D) and the point-to-plane measurement Jacobians against numerical differentiation.
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <random>
 
@@ -137,6 +138,69 @@ TEST(PlaneFit, RejectsDegenerateInput) {
   std::vector<Eigen::Vector3d> pts;
   for (int i = 0; i < 20; ++i) pts.push_back(Eigen::Vector3d(i * 0.1, (i % 5) * 0.2, 0.0));
   EXPECT_FALSE(fit_plane(pts).has_value());
+}
+
+// ---- SLAM plane anchor change and the unobservable global yaw (FEJ) ----
+
+// Global yaw phi about G's z, for a clone linearized at pose: R Exp(R^T e_z phi), p + e_z x p phi.
+Eigen::Matrix<double, 6, 1> yaw_direction(const estimator::Pose& pose) {
+  Eigen::Matrix<double, 6, 1> v;
+  v << pose.R_ItoG.transpose() * Eigen::Vector3d::UnitZ(), Eigen::Vector3d::UnitZ().cross(pose.p_IinG);
+  return v;
+}
+
+// A filter whose only uncertainty is the global yaw (the propagation and every FEJ measurement
+// keep it unobservable, at the clones' first estimates). The clones were corrected by 0.3 m and
+// 1 degree since cloning (the corridor's start, where the axis is unobservable until the camera
+// triangulates). A plane anchored in clone a, moved to clone b, must stay certain: it is
+// expressed in a clone frame, and a global yaw moves both frames together. With the Jacobians at
+// the current estimates it gains variance, which the next updates turn into yaw information that
+// the data never had: a corridor's SLAM planes move anchor every window for their whole life.
+TEST(PlaneAnchorChange, KeepsTheGlobalYawUnobservableWithFej) {
+  for (const bool use_fej : {true, false}) {
+    estimator::State state;
+    state.lidar_calib.R_StoI = so3::exp(Eigen::Vector3d(0.02, -0.03, 0.05));
+    state.lidar_calib.p_IinS = Eigen::Vector3d(0.05, -0.1, 0.08);
+    Clone a, b;
+    a.pose.R_ItoG = so3::exp(Eigen::Vector3d(0.01, 0.02, 0.3));
+    a.pose.p_IinG = Eigen::Vector3d(2.0, 0.5, 1.0);
+    b.pose.R_ItoG = so3::exp(Eigen::Vector3d(0.0, -0.01, 0.4));
+    b.pose.p_IinG = Eigen::Vector3d(3.1, 0.6, 1.05);
+    a.pose_fej = a.pose;
+    b.pose_fej.R_ItoG = b.pose.R_ItoG * so3::exp(Eigen::Vector3d(0.0, 0.0, std::numbers::pi / 180));
+    b.pose_fej.p_IinG = b.pose.p_IinG + Eigen::Vector3d(0.3, 0.0, 0.0);
+    const int n = state.dimension();
+    a.var = {n, 6};
+    b.var = {n + 6, 6};
+    estimator::PlaneLandmark plane;
+    plane.pi_inA = Eigen::Vector3d(0.3, 1.9, -0.2);  // a wall about 2 m away
+    plane.anchor_time = 1.0;
+    plane.var = {n + 12, 3};
+    Eigen::VectorXd N = Eigen::VectorXd::Zero(n + 15);  // the yaw direction, plane unchanged
+    N.segment<6>(n) = yaw_direction(a.pose_fej);
+    N.segment<6>(n + 6) = yaw_direction(b.pose_fej);
+    state.P = 0.01 * N * N.transpose();  // 0.1 rad of global yaw, nothing else uncertain
+    state.lidar_clones[1.0] = a;
+    state.lidar_clones[2.0] = b;
+    state.slam_planes[7] = plane;
+    ASSERT_TRUE(estimator::change_plane_anchor(state, 7, 2.0, use_fej));
+    const estimator::PlaneLandmark& moved = state.slam_planes.at(7);
+    const double sigma_plane = std::sqrt(std::abs(
+        estimator::covariance_block(state, {moved.var}, {moved.var}).trace()));
+    // The measurement Jacobians (FEJ) see no yaw either: for each observing clone the
+    // relative plane change along N is zero.
+    const PlaneInFrame T = plane_in_frame(moved.pi_inA, state.lidar_clones.at(2.0),
+                                          state.lidar_clones.at(1.0), state.lidar_calib, true);
+    const double measured_yaw = (T.d_clone_a * N.segment<6>(n + 6) + T.d_clone_x * N.segment<6>(n)).norm();
+    EXPECT_LT(measured_yaw, 1e-9);
+    if (use_fej) {
+      EXPECT_LT(sigma_plane, 1e-7) << "the plane must not learn a global yaw";
+    } else {
+      EXPECT_GT(sigma_plane, 1e-3) << "current-estimate Jacobians: the plane gains yaw variance";
+    }
+    std::printf("anchor change %s: plane sigma along the global yaw %.3g m\n", use_fej ? "FEJ" : "current",
+                sigma_plane);
+  }
 }
 
 // ---- Measurement Jacobians (Eq. (5)-(6)) against numerical differentiation ----

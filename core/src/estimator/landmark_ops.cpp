@@ -75,7 +75,7 @@ PlaneTransformJacobians plane_anchor_change_jacobians(const Eigen::Vector3d& pi_
   return J;
 }
 
-bool change_plane_anchor(State& state, std::uint64_t plane_id, double new_anchor_time) {
+bool change_plane_anchor(State& state, std::uint64_t plane_id, double new_anchor_time, bool use_fej) {
   auto plane_it = state.slam_planes.find(plane_id);
   if (plane_it == state.slam_planes.end()) return false;
   PlaneLandmark& plane = plane_it->second;
@@ -86,24 +86,29 @@ bool change_plane_anchor(State& state, std::uint64_t plane_id, double new_anchor
   const SensorCalibration& calib = state.lidar_calib;
   const PlaneTransformJacobians T =
       plane_anchor_change_jacobians(plane.pi_inA, a->second.pose, b->second.pose, calib);
+  // The value moves with the current estimates; the covariance with the Jacobians the plane's
+  // measurements use (first estimates with FEJ), so that both keep the same unobservable yaw.
+  const PlaneTransformJacobians J_lin =
+      use_fej ? plane_anchor_change_jacobians(plane.pi_inA, a->second.pose_fej, b->second.pose_fej, calib)
+              : T;
   JacobianBuilder J(3);
-  J.add(plane.var, 0, T.d_pi);
-  J.add(a->second.var, 0, T.d_clone_a);
-  J.add(b->second.var, 0, T.d_clone_b);
-  J.add(calib.rotation, 0, T.d_R_LtoI);
-  J.add(calib.translation, 0, T.d_p_IinL);
+  J.add(plane.var, 0, J_lin.d_pi);
+  J.add(a->second.var, 0, J_lin.d_clone_a);
+  J.add(b->second.var, 0, J_lin.d_clone_b);
+  J.add(calib.rotation, 0, J_lin.d_R_LtoI);
+  J.add(calib.translation, 0, J_lin.d_p_IinL);
   replace_variable(state, plane.var, J.build());
   plane.pi_inA = T.pi_inB;
   plane.anchor_time = new_anchor_time;
   return true;
 }
 
-bool marginalize_oldest_lidar_clone(State& state) {
+bool marginalize_oldest_lidar_clone(State& state, bool use_fej) {
   if (state.lidar_clones.size() < 2) return false;
   const double t_oldest = state.lidar_clones.begin()->first;
   const double t_newest = state.lidar_clones.rbegin()->first;
   for (auto& [id, plane] : state.slam_planes) {
-    if (plane.anchor_time == t_oldest) change_plane_anchor(state, id, t_newest);
+    if (plane.anchor_time == t_oldest) change_plane_anchor(state, id, t_newest, use_fej);
   }
   return marginalize_clone(state, state.lidar_clones, t_oldest);
 }

@@ -48,8 +48,12 @@ double plane_distance_in(const State& state, const estimator::PlaneLandmark& pla
 
 // Before the oldest clone goes: planes anchored there move to the newest clone far enough from
 // them (Algorithm 2 moves them to the newest); with none, they are marginalized. Returns the
-// number of planes marginalized.
-int reanchor_planes_of_oldest(State& state, double min_distance_m) {
+// number of planes marginalized. With FEJ the covariance moves with the first-estimate
+// Jacobians, as every plane measurement is linearized: with the current estimates instead, the
+// moved plane gains uncertainty along the unobservable global yaw whenever the clones were
+// corrected since cloning, i.e. the filter learns yaw from nothing. A corridor's planes are
+// never lost and move anchor every window (docs/lidar.md, corridor).
+int reanchor_planes_of_oldest(State& state, double min_distance_m, bool use_fej) {
   const double t_oldest = state.lidar_clones.begin()->first;
   std::vector<std::uint64_t> drop;
   for (auto& [id, plane] : state.slam_planes) {
@@ -57,7 +61,7 @@ int reanchor_planes_of_oldest(State& state, double min_distance_m) {
     bool moved = false;
     for (auto c = state.lidar_clones.rbegin(); c != state.lidar_clones.rend() && c->first != t_oldest; ++c) {
       if (plane_distance_in(state, plane, c->first) >= min_distance_m) {
-        moved = estimator::change_plane_anchor(state, id, c->first);
+        moved = estimator::change_plane_anchor(state, id, c->first, use_fej);
         break;
       }
     }
@@ -213,8 +217,9 @@ void LidarUpdater::manage_state(State& state, LidarUpdateStats& stats) {
   if (!options_.update.marginalize_oldest_clone) return;
   while (static_cast<int>(state.lidar_clones.size()) > options_.update.max_clones) {
     const double t_oldest = state.lidar_clones.begin()->first;
-    stats.slam_planes_marginalized += reanchor_planes_of_oldest(state, options_.update.min_anchor_distance_m);
-    if (!estimator::marginalize_oldest_lidar_clone(state)) break;
+    stats.slam_planes_marginalized +=
+        reanchor_planes_of_oldest(state, options_.update.min_anchor_distance_m, options_.update.use_fej);
+    if (!estimator::marginalize_oldest_lidar_clone(state, options_.update.use_fej)) break;
     tracker_.drop_frame(t_oldest);
     stats.clone_marginalized = true;
   }

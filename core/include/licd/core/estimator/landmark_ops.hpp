@@ -39,12 +39,15 @@ PlaneTransformJacobians plane_anchor_change_jacobians(const Eigen::Vector3d& pi_
                                                       const SensorCalibration& lidar_calib);
 
 // Moves the anchor of a SLAM plane to another LiDAR clone, updating value and covariance.
+// use_fej: the covariance is moved with the Jacobians at the clones' first estimates, as the
+// measurement Jacobians are (the value always with the current estimates).
 // Returns false if the plane or either clone is unknown.
-bool change_plane_anchor(State& state, std::uint64_t plane_id, double new_anchor_time);
+bool change_plane_anchor(State& state, std::uint64_t plane_id, double new_anchor_time,
+                         bool use_fej = false);
 
 // Algorithm 2, management of states: SLAM planes anchored in the oldest LiDAR clone move to the
 // newest one, then the oldest clone is marginalized. Returns false when there is no clone to
 // keep (fewer than two clones).
-bool marginalize_oldest_lidar_clone(State& state);
+bool marginalize_oldest_lidar_clone(State& state, bool use_fej = false);
 
 }  // namespace licd::estimator
