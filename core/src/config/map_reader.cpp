@@ -1,9 +1,10 @@
-#include "licd/daemon/config_schema.hpp"
+#include "licd/core/config/map_reader.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
-namespace licd::daemon::config {
+namespace licd::config {
 namespace {
 
 std::string join_issues(const std::vector<Issue>& issues) {
@@ -167,10 +168,18 @@ MapReader MapReader::child(const std::string& key) {
 }
 
 void MapReader::for_each(const std::string& key, const std::function<void(MapReader&)>& f) {
+  for_each(key, std::numeric_limits<std::size_t>::max(), f);
+}
+
+void MapReader::for_each(const std::string& key, std::size_t max_items, const std::function<void(MapReader&)>& f) {
   const auto node = lookup(key, false);
   if (!node || node->IsNull()) return;
   if (!node->IsSequence()) {
     error(key, "expected a list, got " + describe(*node));
+    return;
+  }
+  if (node->size() > max_items) {
+    error(key, "more than " + std::to_string(max_items) + " items");
     return;
   }
   for (std::size_t i = 0; i < node->size(); ++i) {
@@ -184,4 +193,4 @@ YAML::Node MapReader::opaque(const std::string& key) {
   return node ? *node : YAML::Node(YAML::NodeType::Map);
 }
 
-}  // namespace licd::daemon::config
+}  // namespace licd::config
