@@ -214,10 +214,15 @@ class Checker:
         rows = [d for _, d in fd[first:]]
         self.expect(all(int(d["SensorImu"]) == 1 and int(d["SensorCamera"]) == 0 for d in rows),
                     "sensor flags: IMU not always set or the (disabled) camera set")
-        # The LiDAR bit marks the one record after each LiDAR update (7 Hz of the 200 Hz records).
-        lidar = sum(int(d["SensorLidar"]) for d in rows)
+        # The LiDAR bit marks a pose whose filter had a LiDAR update within the contribution
+        # window (status.contribution_window_s, 1 s): from the first LiDAR update on, every
+        # tracking cycle of this recording (LiDAR throughout) carries it.
+        bits = [int(d["SensorLidar"]) for d in rows]
+        lidar = sum(bits)
         print(f"LiDAR bit in {lidar} of {len(rows)} tracking cycles")
-        self.expect(0 < lidar < 0.5 * len(rows), f"LiDAR bit in {lidar} of {len(rows)} cycles")
+        first_lidar = bits.index(1) if 1 in bits else len(bits)
+        self.expect(first_lidar < 0.2 * len(rows), f"first LiDAR bit at tracking cycle {first_lidar} of {len(rows)}")
+        self.expect(all(bits[first_lidar:]), f"LiDAR bit dropped after the first update ({lidar} of {len(rows)} cycles)")
         self.expect(len({int(d["ResetCounter"]) for d in rows}) == 1, "re-initializations while tracking")
         seqs = [int(d["PoseSeq"]) for d in rows]
         # A cycle repeats the latest pose when none came since the last (a stall of the guest).
