@@ -24,6 +24,7 @@ add_library(licd_vision STATIC
   src/epipolar_ransac.cpp
   src/corner_grid.cpp
   src/klt_tracker.cpp
+  src/reference_patch.cpp
 )
 add_library(licd::vision ALIAS licd_vision)
 target_include_directories(licd_vision PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

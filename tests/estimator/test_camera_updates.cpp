@@ -284,5 +284,45 @@ TEST(SlamPoints, RetiredAfterMaxUpdatesAndTheirTrackRestarts) {
   EXPECT_EQ(sc.db.find(5)->size(), 1u);
 }
 
+// A SLAM point whose observation fails the chi-square gate is retired at once: its track no
+// longer follows one fixed point (a KLT slide, an occlusion edge), and keeping the point would
+// let the next, equally wrong observations drag it and the poses (V1_01 seed 8,
+// docs/vio-tuning.md). An honest observation keeps it.
+TEST(SlamPoints, RetiredWhenAnObservationFailsTheGate) {
+  std::mt19937 rng(47);
+  Scenario sc = make_scenario(rng, 8, 0.01, false);
+  VisualUpdateOptions opt;
+  opt.points.measurement.use_fej = false;
+  opt.max_clones = 8;  // window not over-full: no MSCKF candidates, no new SLAM points
+  const int n0 = sc.state.dimension();
+  ASSERT_TRUE(initialize_slam_point(sc.state, 5, *sc.db.find(5), opt.points));
+  const double t_last = 0.1 * 7;  // the newest clone's key
+  const auto copy_of_track5 = [&](double shift_px) {
+    FeatureDatabase db;
+    for (FeatureObservation obs : sc.db.find(5)->observations) {
+      if (obs.t == t_last) obs.uv_norm.x() += shift_px / 460.0;
+      EXPECT_TRUE(db.add(5, obs));
+    }
+    return db;
+  };
+  FeatureDatabase honest = copy_of_track5(0.0);
+  VisualUpdateStats st = visual_update(sc.state, honest, t_last, opt);
+  EXPECT_EQ(st.slam.used, 1);
+  EXPECT_EQ(st.slam_lost, 0);
+  ASSERT_EQ(sc.state.slam_points.count(5), 1u);
+  EXPECT_FALSE(sc.state.slam_points.at(5).failed_gate);
+
+  FeatureDatabase slid = copy_of_track5(25.0);  // 25 px off: far outside 95 % of 1 px noise
+  st = visual_update(sc.state, slid, t_last, opt);
+  EXPECT_EQ(st.slam.used, 0);
+  EXPECT_EQ(st.slam.rejected_chi2, 1);
+  EXPECT_EQ(st.slam_retired, 1);
+  EXPECT_EQ(st.slam_lost, 1);
+  EXPECT_EQ(sc.state.slam_points.count(5), 0u);
+  EXPECT_EQ(sc.state.dimension(), n0);
+  EXPECT_EQ(slid.find(5), nullptr);  // the feature's next observation starts a new track
+  EXPECT_TRUE(sc.state.is_finite());
+}
+
 }  // namespace
 }  // namespace licd::estimator

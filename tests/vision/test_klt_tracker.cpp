@@ -244,7 +244,10 @@ TEST(KltTracker, HistogramEqualizationSurvivesAnExposureChange) {
       errors.push_back(std::hypot(f.pixel.x() - truth.x, f.pixel.y() - truth.y));
     }
     if (equalize) {
-      EXPECT_LT(percentile(errors, 0.5), 0.3);  // half the gray levels: coarser than 0.1 px
+      // Half the gray levels: coarser than 0.1 px. The affine alignment to the first frame's
+      // patch across this nonlinear intensity remap gives 0.32 px (frame-to-frame KLT alone:
+      // 0.26 px); over long tracks it is what keeps them on their point.
+      EXPECT_LT(percentile(errors, 0.5), 0.35);
     }
     return result.tracked;
   };
@@ -308,12 +311,71 @@ TEST(KltTracker, SurvivesNoiseFrames) {
   EXPECT_GT(c.lost_klt + c.lost_forward_backward + c.lost_ransac, c.detected / 2);
 }
 
+// Median distance, over observations at least min_age frames old, between a track and the
+// true motion of the pixel it started on (a slow pan, turn and zoom over a plane, 2 gray
+// levels of sensor noise per frame as in lic-sim): as the patch deforms, frame-to-frame
+// translational KLT wanders off the point it started on.
+double long_track_drift(bool refine_to_reference, int frames, int min_age) {
+  const cv::Mat texture = licd::testing::make_texture(kTexture.width, kTexture.height, 5);
+  TrackerOptions options;
+  options.refine_to_reference = refine_to_reference;
+  KltTracker tracker(pinhole(), options);
+  FeatureDatabase db;
+  cv::RNG rng(3);
+  const auto slow = [](int k) {
+    return licd::testing::homography(0.001 * k, 1 + 0.001 * k, 1.5 * k, 0.7 * k, 0, kImage,
+                                     kTexture);
+  };
+  std::map<licd::TrackId, std::pair<int, cv::Point2d>> first;  // frame and pixel
+  std::vector<double> errors;
+  for (int k = 0; k < frames; ++k) {
+    cv::Mat image = licd::testing::render(texture, slow(k), kImage), noise(kImage, CV_16SC1);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 2);
+    cv::Mat noisy;
+    image.convertTo(noisy, CV_16SC1);
+    noisy += noise;
+    noisy.convertTo(image, CV_8UC1);  // saturates
+    const auto result = tracker.track(licd::testing::to_gray_image(image), 0.1 * k, db);
+    EXPECT_TRUE(result.ok());
+    for (const auto& f : result.features) {
+      if (f.age == 0) first[f.id] = {k, {f.pixel.x(), f.pixel.y()}};
+      if (f.age < min_age) continue;
+      const auto& [k0, p0] = first.at(f.id);
+      const cv::Point2d truth = licd::testing::apply(slow(k) * slow(k0).inv(), p0);
+      errors.push_back(std::hypot(f.pixel.x() - truth.x, f.pixel.y() - truth.y));
+    }
+  }
+  EXPECT_GT(errors.size(), 1000u);
+  const auto& c = tracker.counters();
+  if (refine_to_reference) {
+    EXPECT_GT(c.reference_aligned, 20 * c.reference_reanchored);
+  } else {
+    EXPECT_EQ(c.reference_aligned + c.reference_reanchored, 0u);
+  }
+  return errors.empty() ? 1e9 : percentile(errors, 0.5);
+}
+
+TEST(KltTracker, ReferencePatchAlignmentStopsLongTracksFromDrifting) {
+  const double drift_off = long_track_drift(false, 70, 30);
+  const double drift_on = long_track_drift(true, 70, 30);
+  std::printf("median drift of tracks 30+ frames old: %.3f px frame to frame, %.3f px aligned "
+              "to the reference patch\n", drift_off, drift_on);
+  EXPECT_LT(drift_on, 0.12);
+  EXPECT_LT(drift_on, 0.5 * drift_off);
+}
+
 TEST(KltTracker, RejectsInvalidOptions) {
   TrackerOptions options;
   options.window_px = 4;
   EXPECT_THROW(KltTracker(pinhole(), options), std::invalid_argument);
   options = {};
   options.max_features = 0;
+  EXPECT_THROW(KltTracker(pinhole(), options), std::invalid_argument);
+  options = {};
+  options.reference_min_zncc = 1;
+  EXPECT_THROW(KltTracker(pinhole(), options), std::invalid_argument);
+  options = {};
+  options.reference_max_shift_px = 0;
   EXPECT_THROW(KltTracker(pinhole(), options), std::invalid_argument);
 }
 

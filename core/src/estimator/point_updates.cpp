@@ -119,7 +119,7 @@ PointUpdateStats slam_update(State& state, const FeatureDatabase& db, double t,
   PointUpdateStats stats;
   std::vector<LinearizedMeasurement> parts;
   std::vector<std::uint64_t> used;
-  for (const auto& [id, point] : state.slam_points) {
+  for (auto& [id, point] : state.slam_points) {
     const FeatureTrack* track = db.find(id);
     if (track == nullptr) continue;
     const FeatureObservation* obs = track->at(t, options.measurement.camera_id);
@@ -143,6 +143,7 @@ PointUpdateStats slam_update(State& state, const FeatureDatabase& db, double t,
     LinearizedMeasurement m{lin->r, H.build()};
     if (!passes_chi2(state, m, options.chi2_multiplier)) {
       ++stats.rejected_chi2;
+      point.failed_gate = true;
       continue;
     }
     parts.push_back(std::move(m));

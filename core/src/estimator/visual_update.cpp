@@ -59,8 +59,11 @@ VisualUpdateStats visual_update(State& state, FeatureDatabase& db, double t_fram
     const FeatureTrack* track = db.find(id);
     if (track == nullptr || track->at(t_frame, cam) == nullptr) {
       lost.push_back(id);
-    } else if (point.updates >= options.max_slam_updates) {
-      lost.push_back(id);  // its track restarts as a new one from the next frame on
+    } else if (point.updates >= options.max_slam_updates || point.failed_gate) {
+      // Its track restarts as a new one from the next frame on. A failed gate means the track
+      // left the point (slide, occlusion edge): later observations would drag the point and
+      // the poses after it, so it goes too (OpenVINS marginalizes such SLAM features as well).
+      lost.push_back(id);
       ++stats.slam_retired;
     }
   }

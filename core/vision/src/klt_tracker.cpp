@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -12,6 +13,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "corner_grid.hpp"
+#include "reference_patch.hpp"
 
 namespace licd::vision {
 
@@ -22,6 +24,10 @@ struct LiveFeature {
   cv::Point2f pixel;
   Eigen::Vector2d uv_norm = Eigen::Vector2d::Zero();
   int age = 0;
+  // Where the track is anchored (shared: LiveFeature is copied from frame to frame); null
+  // when drift correction is off or the corner's patch could not anchor.
+  std::shared_ptr<const detail::ReferencePatch> reference;
+  Eigen::Matrix2f A_reference = Eigen::Matrix2f::Identity();  // patch deformation since then
 };
 
 FrameStatus check_image(const GrayImage& image, const CameraIntrinsics& in) {
@@ -91,6 +97,9 @@ void validate(const TrackerOptions& o) {
   require(o.forward_backward_px > 0, "forward_backward_px must be positive");
   require(o.ransac_threshold_px > 0, "ransac_threshold_px must be positive");
   require(o.ransac_confidence > 0 && o.ransac_confidence < 1, "ransac_confidence must be in (0,1)");
+  require(o.reference_max_shift_px > 0, "reference_max_shift_px must be positive");
+  require(o.reference_min_zncc > -1 && o.reference_min_zncc < 1,
+          "reference_min_zncc must be in (-1,1)");
 }
 
 // The mask as a cv::Mat (empty when unused); throws when it does not fit the camera.
@@ -107,6 +116,9 @@ struct KltTracker::Impl {
   Impl(const CameraModel& cam, const TrackerOptions& opt) : camera(cam), options(opt) {
     validate(options);
     mask = mask_of(options, camera.intrinsics());
+    patch_options.half_window = options.window_px / 2;
+    patch_options.max_shift_px = options.reference_max_shift_px;
+    patch_options.min_zncc = options.reference_min_zncc;
   }
   bool masked(const cv::Point2f& p) const {
     if (mask.empty()) return false;
@@ -114,7 +126,10 @@ struct KltTracker::Impl {
   }
 
   FrameResult track(const GrayImage& image, double t, FeatureDatabase& database);
-  void track_into(std::vector<LiveFeature>& features);
+  void track_into(const cv::Mat& image, std::vector<LiveFeature>& features);
+  void align_to_reference(const cv::Mat& image, LiveFeature& feature);
+  std::shared_ptr<const detail::ReferencePatch> anchor(const cv::Mat& image,
+                                                       const cv::Point2f& pixel) const;
   void reject_outliers(std::vector<LiveFeature>& previous, std::vector<LiveFeature>& current);
   void remove_crowded(std::vector<LiveFeature>& features);
   void detect(const cv::Mat& image, std::vector<LiveFeature>& features);
@@ -123,6 +138,7 @@ struct KltTracker::Impl {
   CameraModel camera;
   TrackerOptions options;
   TrackerCounters counters;
+  detail::PatchAlignOptions patch_options;
   std::vector<cv::Mat> previous_pyramid, current_pyramid;  // reused buffers, swapped each frame
   cv::Mat equalized;  // reused buffer when options.equalize_histogram
   cv::Mat mask;       // views options.mask (kept alive by the options' shared pixels)
@@ -153,7 +169,7 @@ std::vector<cv::Point2f> KltTracker::Impl::predicted_positions() const {
 
 // Forward KLT previous -> current; survivors are tracked back and must return to where they
 // began (forward-backward check). Then undistortion and the epipolar RANSAC.
-void KltTracker::Impl::track_into(std::vector<LiveFeature>& current) {
+void KltTracker::Impl::track_into(const cv::Mat& image, std::vector<LiveFeature>& current) {
   current.clear();
   if (live.empty()) return;
   std::vector<cv::Point2f> previous_points(live.size());
@@ -198,15 +214,45 @@ void KltTracker::Impl::track_into(std::vector<LiveFeature>& current) {
       ++counters.lost_forward_backward;
       continue;
     }
-    const auto uv = camera.try_undistort(to_eigen(there[k]));
+    LiveFeature next{f.id, there[k], Eigen::Vector2d::Zero(), f.age + 1, f.reference,
+                     f.A_reference};
+    align_to_reference(image, next);
+    const auto uv = camera.try_undistort(to_eigen(next.pixel));
     if (!uv) {
       ++counters.lost_undistort;
       continue;
     }
+    next.uv_norm = *uv;
     kept_previous.push_back(f);
-    current.push_back({f.id, there[k], *uv, f.age + 1});
+    current.push_back(std::move(next));
   }
   reject_outliers(kept_previous, current);
+}
+
+std::shared_ptr<const detail::ReferencePatch> KltTracker::Impl::anchor(
+    const cv::Mat& image, const cv::Point2f& pixel) const {
+  if (!options.refine_to_reference) return nullptr;
+  auto patch = detail::ReferencePatch::take(image, pixel, patch_options);
+  if (!patch) return nullptr;
+  return std::make_shared<const detail::ReferencePatch>(std::move(*patch));
+}
+
+// Drift correction: the frame-to-frame result is only the starting guess for aligning the
+// reference patch; a patch that no longer matches is replaced by one at the guess.
+void KltTracker::Impl::align_to_reference(const cv::Mat& image, LiveFeature& feature) {
+  if (!options.refine_to_reference) return;
+  if (feature.reference) {
+    const detail::PatchWarp guess{feature.pixel, feature.A_reference};
+    if (const auto w = feature.reference->align(image, guess, patch_options)) {
+      feature.pixel = w->centre;
+      feature.A_reference = w->A;
+      ++counters.reference_aligned;
+      return;
+    }
+    ++counters.reference_reanchored;
+  }
+  feature.reference = anchor(image, feature.pixel);
+  feature.A_reference.setIdentity();
 }
 
 // Correspondences must share one epipolar geometry (static scene): RANSAC drops the rest.
@@ -292,7 +338,7 @@ void KltTracker::Impl::detect(const cv::Mat& image, std::vector<LiveFeature>& fe
     const auto uv = camera.try_undistort(to_eigen(p));
     if (!uv) continue;  // outside the invertible part of the lens model: never start a track
     if (options.subpixel_corners) min_distance_grid.add(p);
-    features.push_back({next_id++, p, *uv, 0});
+    features.push_back({next_id++, p, *uv, 0, anchor(image, p), Eigen::Matrix2f::Identity()});
     ++counters.detected;
   }
 }
@@ -316,7 +362,7 @@ FrameResult KltTracker::Impl::track(const GrayImage& image, double t, FeatureDat
   cv::buildOpticalFlowPyramid(frame, current_pyramid, window, options.pyramid_levels, true);
 
   std::vector<LiveFeature> current;
-  if (has_previous) track_into(current);
+  if (has_previous) track_into(frame, current);
   R_CprevToCcurr.reset();  // a prior applies to one frame only
   remove_crowded(current);
   result.tracked = static_cast<int>(current.size());

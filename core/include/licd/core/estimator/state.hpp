@@ -64,6 +64,9 @@ struct PointLandmark {
   Eigen::Vector3d p_FinG = Eigen::Vector3d::Zero();
   Eigen::Vector3d p_FinG_fej = Eigen::Vector3d::Zero();
   int updates = 0;  // SLAM updates that used an observation of the point since its insertion
+  // Its latest observation failed the chi-square gate: the track no longer follows one fixed
+  // point (a slide, a T-junction at an occlusion edge), so the point is retired.
+  bool failed_gate = false;
   VarBlock var;  // size 3
 };
 

@@ -21,7 +21,7 @@ struct VisualUpdateStats {
   PointUpdateStats msckf;
   PointUpdateStats slam;
   int slam_inserted = 0;
-  int slam_lost = 0;     // tracks lost or points retired after max_slam_updates
+  int slam_lost = 0;     // tracks lost or points retired (max_slam_updates, failed gate)
   int slam_retired = 0;  // of slam_lost: retired
   int clones_marginalized = 0;
   // Thread CPU time per stage, ms (licd/core/cpu_timer.hpp): MSCKF point update; SLAM point

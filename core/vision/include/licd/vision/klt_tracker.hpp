@@ -1,7 +1,8 @@
 #pragma once
 // Visual front end for one camera (OpenVINS-style KLT front end): grid-distributed FAST
 // corners with a minimum distance, pyramidal Lucas-Kanade tracking with a forward-backward
-// check, fundamental-matrix RANSAC on undistorted coordinates, undistortion through the
+// check, an affine alignment to each track's reference patch (drift correction),
+// fundamental-matrix RANSAC on undistorted coordinates, undistortion through the
 // CameraModel. Each frame's observations go into a FeatureDatabase keyed by track id.
 // OpenCV stays inside the implementation; this header is Eigen and PODs only.
 #include <cstdint>
@@ -31,6 +32,16 @@ struct TrackerOptions {
   int klt_max_iterations = 20;
   double klt_epsilon = 0.01;         // px
   double forward_backward_px = 0.5;  // max error after tracking back to the previous frame
+  // Drift correction: every frame-to-frame result is only the start of an affine alignment
+  // of the track's reference patch (window_px wide, sampled where the track was anchored), so
+  // long tracks stay on their surface point instead of wandering off it as the patch deforms
+  // (lic-sim V1_01: 0.96 -> 0.13 px median after 20-39 frames, docs/vio-tuning.md). When the
+  // patch no longer matches (correction beyond reference_max_shift_px, ZNCC below
+  // reference_min_zncc: occlusion, strong viewpoint change) the track is re-anchored at its
+  // frame-to-frame position and continues from there.
+  bool refine_to_reference = true;
+  double reference_max_shift_px = 2.0;
+  double reference_min_zncc = 0.85;
   double ransac_threshold_px = 1.0;  // Sampson distance, converted with the focal length
   double ransac_confidence = 0.99;
   bool subpixel_corners = true;  // refine new corners (cornerSubPix)
@@ -55,6 +66,8 @@ struct TrackerCounters {
   std::uint64_t lost_crowded = 0;    // two tracks converged closer than min_distance
   std::uint64_t lost_masked = 0;     // moved into the static mask
   std::uint64_t detected = 0;        // new tracks started
+  std::uint64_t reference_aligned = 0;     // observations corrected to their reference patch
+  std::uint64_t reference_reanchored = 0;  // patch no longer matched: new reference taken
 };
 
 struct TrackedFeature {
