@@ -119,9 +119,9 @@ double nees_rot(const RunResult& r) { return r.sum_nees_rot / r.nees_count; }
 double nees_pos(const RunResult& r) { return r.sum_nees_pos / r.nees_count; }
 
 // Regression (docs/vio-tuning.md): long KLT tracks drift like a random walk, which a SLAM point
-// (a fixed 3-D point seen with white noise) only fits over a bounded lifetime. Without the
-// bound the filter grows overconfident with drifting long tracks; with it it stays consistent.
-TEST(EstimatorEndToEnd, SlamPointLifetimeKeepsDriftingLongTracksConsistent) {
+// (a fixed 3-D point seen with white noise) only fits over a bounded lifetime, or until an
+// observation fails the chi-square gate. With either the filter stays consistent.
+TEST(EstimatorEndToEnd, SlamPointLifetimeAndGateKeepDriftingLongTracksConsistent) {
   RunOptions o;
   o.duration = 40.0;
   o.track_loss_probability = 0.01;  // long tracks, as in the simulator's room
@@ -137,7 +137,10 @@ TEST(EstimatorEndToEnd, SlamPointLifetimeKeepsDriftingLongTracksConsistent) {
   EXPECT_TRUE(ra.all_finite);
   EXPECT_LT(nees_rot(ra), 6.0);
   EXPECT_LT(nees_pos(ra), 6.0);
-  EXPECT_GT(nees_rot(rb) + nees_pos(rb), 1.5 * (nees_rot(ra) + nees_pos(ra)));
+  // Without a lifetime bound the chi-square gate alone retires a point once its track has
+  // drifted too far (before the gate retired points: NEES 7.7 / 10.3 here).
+  EXPECT_LT(nees_rot(rb), 6.0);
+  EXPECT_LT(nees_pos(rb), 6.0);
 }
 
 TEST(EstimatorEndToEnd, FeatureVelocityTimeOffsetModelTracksToo) {
