@@ -98,6 +98,8 @@ void validate(const TrackerOptions& o) {
   require(o.ransac_threshold_px > 0, "ransac_threshold_px must be positive");
   require(o.ransac_confidence > 0 && o.ransac_confidence < 1, "ransac_confidence must be in (0,1)");
   require(o.reference_max_shift_px > 0, "reference_max_shift_px must be positive");
+  require(o.reference_window_px >= 5 && o.reference_window_px % 2 == 1,
+          "reference_window_px must be odd and at least 5");
   require(o.reference_min_zncc > -1 && o.reference_min_zncc < 1,
           "reference_min_zncc must be in (-1,1)");
 }
@@ -116,7 +118,7 @@ struct KltTracker::Impl {
   Impl(const CameraModel& cam, const TrackerOptions& opt) : camera(cam), options(opt) {
     validate(options);
     mask = mask_of(options, camera.intrinsics());
-    patch_options.half_window = options.window_px / 2;
+    patch_options.half_window = options.reference_window_px / 2;
     patch_options.max_shift_px = options.reference_max_shift_px;
     patch_options.min_zncc = options.reference_min_zncc;
   }

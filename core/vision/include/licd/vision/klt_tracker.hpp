@@ -33,13 +33,14 @@ struct TrackerOptions {
   double klt_epsilon = 0.01;         // px
   double forward_backward_px = 0.5;  // max error after tracking back to the previous frame
   // Drift correction: every frame-to-frame result is only the start of an affine alignment
-  // of the track's reference patch (window_px wide, sampled where the track was anchored), so
+  // of the track's reference patch (reference_window_px wide, sampled where the track was anchored), so
   // long tracks stay on their surface point instead of wandering off it as the patch deforms
   // (lic-sim V1_01: 0.96 -> 0.13 px median after 20-39 frames, docs/vio-tuning.md). When the
   // patch no longer matches (correction beyond reference_max_shift_px, ZNCC below
   // reference_min_zncc: occlusion, strong viewpoint change) the track is re-anchored at its
   // frame-to-frame position and continues from there.
   bool refine_to_reference = true;
+  int reference_window_px = 11;  // patch side (odd); smaller than window_px: cost, bench_vision
   double reference_max_shift_px = 2.0;
   double reference_min_zncc = 0.85;
   double ransac_threshold_px = 1.0;  // Sampson distance, converted with the focal length
