@@ -377,6 +377,9 @@ TEST(KltTracker, RejectsInvalidOptions) {
   options = {};
   options.reference_max_shift_px = 0;
   EXPECT_THROW(KltTracker(pinhole(), options), std::invalid_argument);
+  options = {};
+  options.reference_window_px = 10;
+  EXPECT_THROW(KltTracker(pinhole(), options), std::invalid_argument);
 }
 
 }  // namespace
