@@ -11,6 +11,7 @@ void LidarUpdateSummary::add(const std::vector<lidar::LidarUpdateStats>& stats) 
     slam_planes_inserted += static_cast<std::uint64_t>(st.slam_planes_inserted);
     msckf_rejected_chi2 += static_cast<std::uint64_t>(st.msckf_rejected_chi2);
     update_rows += static_cast<std::uint64_t>(st.update_rows);
+    msckf_noise_directions += static_cast<std::uint64_t>(st.msckf_noise_directions);
     cpu_ms += st.deskew_ms + st.extraction_ms + st.tracking_ms + st.update_ms;
   }
 }
@@ -20,11 +21,12 @@ void LidarUpdateSummary::print(std::FILE* f) const {
   const double n = static_cast<double>(scans);
   std::fprintf(f,
                "lic-replay: lidar %llu scans (%llu processed), per scan: %.1f MSCKF planes, %.1f SLAM "
-               "planes used, %.2f SLAM planes inserted, %.1f MSCKF chi2 rejections, %.0f rows, %.1f ms\n",
+               "planes used, %.2f SLAM planes inserted, %.1f MSCKF chi2 rejections, %.2f "
+               "normal-noise directions dropped, %.0f rows, %.1f ms\n",
                static_cast<unsigned long long>(scans), static_cast<unsigned long long>(processed),
                static_cast<double>(msckf_planes) / n, static_cast<double>(slam_planes_used) / n,
                static_cast<double>(slam_planes_inserted) / n, static_cast<double>(msckf_rejected_chi2) / n,
-               static_cast<double>(update_rows) / n, cpu_ms / n);
+               static_cast<double>(msckf_noise_directions) / n, static_cast<double>(update_rows) / n, cpu_ms / n);
 }
 
 }  // namespace licd::replay

@@ -36,6 +36,7 @@ std::vector<Field> lidar_option_fields(LidarOptions& o, const std::string& prefi
       {"update.min_anchor_distance_m", &o.update.min_anchor_distance_m, 0, 100, "m", "SLAM plane anchor to plane, min"},
       {"update.range_noise", &o.update.range_noise, 0, 0, "-", "point noise along the ray (else isotropic)"},
       {"update.min_point_noise_m", &o.update.min_point_noise_m, 1e-6, 10, "m", "floor of the point-to-plane noise"},
+      {"update.normal_noise_info_ratio", &o.update.normal_noise_info_ratio, 0, 1e6, "-", "MSCKF directions below this x normal-noise information are dropped"},
       {"update.marginalize_oldest_clone", &o.update.marginalize_oldest_clone, 0, 0, "-", "updater keeps the window"},
       {"update.time_offset_model", &o.update.time_offset_model, 0, 0, "-", "clone_jacobian | feature_velocity"},
   };

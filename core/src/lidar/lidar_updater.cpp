@@ -71,6 +71,25 @@ int reanchor_planes_of_oldest(State& state, double min_distance_m, bool use_fej)
   return static_cast<int>(drop.size());
 }
 
+// The MSCKF planes stacked (Eq. (10)) without the directions their normals' fit noise explains.
+estimator::LinearizedMeasurement stacked_without_normal_noise(
+    const std::vector<estimator::LinearizedMeasurement>& parts,
+    std::vector<estimator::LinearizedMeasurement> noise, const PlaneUpdateOptions& o,
+    LidarUpdateStats& stats) {
+  if (!(o.normal_noise_info_ratio > 0.0)) return estimator::stack(parts);
+  int rows = 0;
+  for (const auto& p : parts) rows += p.rows();
+  noise.insert(noise.begin(), parts.begin(), parts.end());  // one variable order for both
+  const estimator::LinearizedMeasurement joint = estimator::stack(noise);
+  estimator::LinearizedMeasurement all{joint.r.head(rows),
+                                       estimator::SparseJacobian{joint.H.H.topRows(rows), joint.H.vars}};
+  const Eigen::Index noise_rows = joint.rows() - rows;
+  const estimator::LinearizedMeasurement d{
+      joint.r.tail(noise_rows), estimator::SparseJacobian{joint.H.H.bottomRows(noise_rows), joint.H.vars}};
+  stats.msckf_noise_directions = drop_normal_noise_directions(all, d, o.normal_noise_info_ratio);
+  return all;
+}
+
 }  // namespace
 
 LidarUpdateStats LidarUpdater::process(const LidarSweep& sweep, double t_sensor, State& state,
@@ -178,7 +197,7 @@ void LidarUpdater::use_finished_tracks(State& state, LidarUpdateStats& stats) {
   std::sort(finished.begin(), finished.end(),
             [](const PlaneTrack& a, const PlaneTrack& b) { return a.frames() > b.frames(); });
   stats.msckf_candidates = static_cast<int>(finished.size());
-  std::vector<estimator::LinearizedMeasurement> parts;
+  std::vector<estimator::LinearizedMeasurement> parts, noise;
   for (const PlaneTrack& tr : finished) {
     if (static_cast<int>(parts.size()) >= o.max_msckf_planes) break;
     const auto fit = fit_track_plane(state, tr);
@@ -191,15 +210,16 @@ void LidarUpdater::use_finished_tracks(State& state, LidarUpdateStats& stats) {
       ++stats.msckf_rejected_fit;
       continue;
     }
-    if (!estimator::passes_chi2(state, *m, o.chi2_multiplier)) {
+    if (!estimator::passes_chi2(state, m->m, o.chi2_multiplier)) {
       ++stats.msckf_rejected_chi2;
       continue;
     }
-    parts.push_back(std::move(*m));
+    parts.push_back(std::move(m->m));
+    noise.push_back(std::move(m->normal_noise));
   }
   if (parts.empty()) return;
   stats.msckf_planes = static_cast<int>(parts.size());
-  estimator::LinearizedMeasurement all = estimator::stack(parts);
+  estimator::LinearizedMeasurement all = stacked_without_normal_noise(parts, noise, o, stats);
   estimator::compress(all.H.H, all.r);
   stats.update_rows += all.rows();
   estimator::ekf_update(state, all);  // Eq. (10): one stacked update

@@ -30,6 +30,11 @@ struct PlaneUpdateOptions {
   double min_anchor_distance_m = 0.3;
   bool range_noise = false;         // point noise along the ray (see PlaneLinearizationOptions)
   double min_point_noise_m = 0.005; // floor of the point-to-plane noise with range_noise
+  // MSCKF planes: state directions whose information is less than this many times what the
+  // planes' normal fit noise alone puts there are not updated (errors in variables: a patch's
+  // fitted normal leans by its noise, so parallel planes claim the translation along their
+  // common tangent, e.g. a corridor's axis; docs/lidar.md, corridor). 0: off.
+  double normal_noise_info_ratio = 3.0;
   int max_clones = 8;               // LiDAR window; the oldest clone is marginalized beyond it
   bool marginalize_oldest_clone = true;
   bool use_fej = true;
@@ -65,6 +70,7 @@ struct LidarUpdateStats {
   int msckf_planes = 0;        // used in the stacked update
   int msckf_rejected_fit = 0;
   int msckf_rejected_chi2 = 0;
+  int msckf_noise_directions = 0;  // state directions dropped: explained by the normals' fit noise
   int slam_planes_used = 0;    // SLAM planes updated with this scan
   int slam_rejected_chi2 = 0;
   int slam_planes_inserted = 0;
