@@ -90,7 +90,7 @@ struct Corridor {
         if (!fit) continue;
         pi = fit->pi;
       }
-      const auto m = msckf_plane_measurement(state, tracks[i], pi, PlaneLinearizationOptions{});
+      const auto m = msckf_plane_measurement(state, tracks[i], pi, PlaneLinearizationOptions{}, true);
       EXPECT_TRUE(m.has_value());
       if (!m) continue;
       all.push_back(m->m);

@@ -205,7 +205,7 @@ void LidarUpdater::use_finished_tracks(State& state, LidarUpdateStats& stats) {
       ++stats.msckf_rejected_fit;
       continue;
     }
-    auto m = msckf_plane_measurement(state, tr, fit->pi, lo);
+    auto m = msckf_plane_measurement(state, tr, fit->pi, lo, o.normal_noise_info_ratio > 0.0);
     if (!m) {
       ++stats.msckf_rejected_fit;
       continue;

@@ -101,10 +101,17 @@ std::optional<PlaneFit> fit_track_plane(const State& state, const PlaneTrack& tr
 std::optional<MsckfPlaneMeasurement> msckf_plane_measurement(const State& state,
                                                              const PlaneTrack& track,
                                                              const Eigen::Vector3d& pi_inA,
-                                                             const PlaneLinearizationOptions& o) {
+                                                             const PlaneLinearizationOptions& o,
+                                                             bool with_normal_noise) {
   const double all_frames = -std::numeric_limits<double>::infinity();
   auto lin = linearize_plane(state, track, pi_inA, track.first_time(), all_frames, o);
   if (!lin || lin->H_x.vars.empty()) return std::nullopt;
+  if (!with_normal_noise) {
+    Eigen::MatrixXd H_x = std::move(lin->H_x.H);
+    Eigen::VectorXd r = std::move(lin->r);
+    if (!estimator::nullspace_project(lin->H_pi, H_x, r)) return std::nullopt;  // Eq. (9)-(10)
+    return MsckfPlaneMeasurement{{std::move(r), {std::move(H_x), lin->H_x.vars}}, {}};
+  }
   const Eigen::Index n = lin->H_x.H.cols();
   // The plane's fit covariance from its own whitened rows; the Jacobian's change over its
   // principal sigmas, dH_k, gives E[dH^T dH] = sum_k dH_k^T dH_k to first order.

@@ -33,8 +33,9 @@ struct PlaneUpdateOptions {
   // MSCKF planes: state directions whose information is less than this many times what the
   // planes' normal fit noise alone puts there are not updated (errors in variables: a patch's
   // fitted normal leans by its noise, so parallel planes claim the translation along their
-  // common tangent, e.g. a corridor's axis; docs/lidar.md, corridor). 0: off.
-  double normal_noise_info_ratio = 3.0;
+  // common tangent, e.g. a corridor's axis; docs/lidar.md, corridor). 0: off, the default:
+  // the cut removes only part of that information and made fresh corridor seeds worse.
+  double normal_noise_info_ratio = 0.0;
   int max_clones = 8;               // LiDAR window; the oldest clone is marginalized beyond it
   bool marginalize_oldest_clone = true;
   bool use_fej = true;

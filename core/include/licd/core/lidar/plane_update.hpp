@@ -48,14 +48,15 @@ std::optional<PlaneFit> fit_track_plane(const estimator::State& state, const Pla
 // MSCKF measurement of one track (nullspace projected), with `normal_noise`: rows D (r = 0,
 // same variables) with D^T D = E[dH^T dH], the information the Jacobian's error alone adds
 // when the plane is off by its fit covariance (H^T H of a fitted plane is biased by it, like
-// the normal equations in errors-in-variables regression); nullopt if unusable.
+// the normal equations in errors-in-variables regression; empty unless with_normal_noise);
+// nullopt if unusable.
 struct MsckfPlaneMeasurement {
   estimator::LinearizedMeasurement m;
   estimator::LinearizedMeasurement normal_noise;
 };
 std::optional<MsckfPlaneMeasurement> msckf_plane_measurement(
     const estimator::State& state, const PlaneTrack& track, const Eigen::Vector3d& pi_inA,
-    const PlaneLinearizationOptions& options);
+    const PlaneLinearizationOptions& options, bool with_normal_noise = false);
 
 // Projects out of m (left nullspace, as for a nuisance parameter) the state directions x
 // with x^T H^T H x < ratio x^T D^T D x, D = noise.H (same variables as m): information that the
