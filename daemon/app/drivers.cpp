@@ -37,10 +37,6 @@ camera::V4l2CameraOptions v4l2_options(const CameraConfig& c) {
   return o;
 }
 
-void log_realtime(const std::string& error) {
-  if (!error.empty()) log_line(LogPriority::kWarning, error);
-}
-
 // Sleeps up to ns in short slices; false when stopped meanwhile.
 bool sleep_unless_stopped(const std::stop_token& stop, std::int64_t ns) {
   for (std::int64_t left = ns; left > 0 && !stop.stop_requested(); left -= 50'000'000) {
@@ -66,7 +62,7 @@ LiveImu::LiveImu(const DaemonConfig& config, SensorQueues& queues, SensorHealth&
   }
   const ThreadRealtime rt = config.realtime.imu;
   thread_ = std::jthread([this, rt](std::stop_token stop) {
-    log_realtime(apply_thread_realtime("imu", rt));
+    apply_thread_realtime_or_warn("imu", rt);
     source_.run(stop, [this](const xsens::MtData2Packet&, const std::optional<ImuSample>& s) {
       if (!s) return;
       health_.seen(monotonic_now_ns());
@@ -101,7 +97,7 @@ LiveLidar::LiveLidar(const DaemonConfig& config, SensorQueues& queues, SensorHea
                                                [this](const vlp16::Datagram& d) { on_datagram(d); });
   const ThreadRealtime rt = config.realtime.lidar;
   thread_ = std::thread([this, rt] {
-    log_realtime(apply_thread_realtime("lidar", rt));
+    apply_thread_realtime_or_warn("lidar", rt);
     source_->run();
   });
 }
@@ -142,7 +138,7 @@ LiveCamera::~LiveCamera() {
 // A device that fails (unplugged, timeouts) is closed and reopened every second, so a camera
 // that returns is picked up without a restart.
 void LiveCamera::run(std::stop_token stop) {
-  log_realtime(apply_thread_realtime("camera", config_.realtime.camera));
+  apply_thread_realtime_or_warn("camera", config_.realtime.camera);
   camera::V4l2Camera cam(v4l2_options(config_.camera));
   while (!stop.stop_requested()) {
     if (!cam.is_open() && !cam.open()) {
@@ -186,7 +182,7 @@ CameraThread::~CameraThread() {
 // Each image is tracked and its feature frame queued with the image's arrival order and
 // ingest time, so the estimator loop merges it where the image arrived.
 void CameraThread::run(std::stop_token stop) {
-  log_realtime(apply_thread_realtime("camera-tracker", config_.realtime.camera));
+  apply_thread_realtime_or_warn("camera-tracker", config_.realtime.camera);
   while (!stop.stop_requested()) {
     const std::uint32_t seen = queues_.camera_wake.ticket();
     Queued<CameraFrame> image;
@@ -243,7 +239,7 @@ void ReplaySource::start() {
 // Each pass after the first is shifted by the recording's span plus 1 s: an IMU gap longer
 // than the sensor timeout, so the estimator re-initializes at the start of every pass.
 void ReplaySource::run(std::stop_token stop) {
-  log_realtime(apply_thread_realtime("replay", config_.realtime.imu));  // the IMU source here
+  apply_thread_realtime_or_warn("replay", config_.realtime.imu);  // the IMU source here
   stop_ = stop;
   start_ns_ = monotonic_now_ns();
   std::int64_t offset_ns = 0, last_arrival_ns = INT64_MIN;

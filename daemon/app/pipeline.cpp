@@ -59,8 +59,7 @@ void EstimatorLoop::stop(bool drain) {
 }
 
 void EstimatorLoop::run() {
-  const std::string rt_error = apply_thread_realtime("estimator", config_.realtime.estimator);
-  if (!rt_error.empty()) log_line(LogPriority::kWarning, rt_error);
+  apply_thread_realtime_or_warn("estimator", config_.realtime.estimator);
   for (;;) {
     const std::uint32_t seen = queues_.estimator_wake.ticket();
     heartbeat_.beat(monotonic_now_ns());

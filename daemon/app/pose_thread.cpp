@@ -51,8 +51,7 @@ void PoseThread::stop(bool drain) {
 }
 
 void PoseThread::run() {
-  const std::string rt_error = apply_thread_realtime("poses", config_.realtime.poses);
-  if (!rt_error.empty()) log_line(LogPriority::kWarning, rt_error);
+  apply_thread_realtime_or_warn("poses", config_.realtime.poses);
   for (;;) {
     const std::uint32_t seen = queues_.pose_wake.ticket();
     const bool progressed = drain_batch();
@@ -127,23 +126,15 @@ std::optional<PoseRecord> PoseThread::on_sample(const Queued<ImuSample>& s) {
   return rec;
 }
 
-// The last prediction moved to the newest sample. Normally that is one IMU interval from the
-// previous sample: the midpoint step ImuPropagator::predict takes, without its segment copy (a
-// std::deque per call: allocations on the latency path).
+// The last prediction moved to the newest sample (normally one IMU interval; ImuPropagator's
+// prediction allocates nothing).
 void PoseThread::advance_to_newest() {
   const auto& samples = propagator_.samples();
   if (samples.empty() || samples.back().t <= t_last_) return;
-  const estimator::ImuMeasurement& b = samples.back();
-  if (samples.size() >= 2 && samples[samples.size() - 2].t == t_last_) {
-    const estimator::ImuMeasurement& a = samples[samples.size() - 2];
-    x_last_ = estimator::integrate_step(x_last_, 0.5 * (a.w_m + b.w_m), 0.5 * (a.a_m + b.a_m), b.t - a.t);
-    t_last_ = b.t;
-    return;
-  }
   estimator::ImuState x;
-  if (propagator_.predict(x_last_, t_last_, b.t, x)) {
+  if (propagator_.predict(x_last_, t_last_, samples.back().t, x)) {
     x_last_ = x;
-    t_last_ = b.t;
+    t_last_ = samples.back().t;
   }
 }
 

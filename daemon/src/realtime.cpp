@@ -1,5 +1,7 @@
 #include "licd/daemon/realtime.hpp"
 
+#include "licd/daemon/log.hpp"
+
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
@@ -64,6 +66,11 @@ std::string apply_thread_realtime(const std::string& thread_name, const ThreadRe
   if (!config.cpus.empty()) add(set_thread_affinity(config.cpus));
   if (config.priority > 0) add(set_thread_fifo(config.priority));
   return errors;
+}
+
+void apply_thread_realtime_or_warn(const std::string& thread_name, const ThreadRealtime& config) {
+  const std::string error = apply_thread_realtime(thread_name, config);
+  if (!error.empty()) log_line(LogPriority::kWarning, error);
 }
 
 }  // namespace licd::daemon

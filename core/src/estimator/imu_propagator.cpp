@@ -28,14 +28,16 @@ ImuMeasurement ImuPropagator::interpolate(double t) const {
   return {t, (1.0 - s) * lo->w_m + s * hi->w_m, (1.0 - s) * lo->a_m + s * hi->a_m};
 }
 
-std::deque<ImuMeasurement> ImuPropagator::segment(double t0, double t1) const {
-  std::deque<ImuMeasurement> out;
-  out.push_back(interpolate(t0));
+template <class F>
+void ImuPropagator::for_each_interval(double t0, double t1, F&& f) const {
+  ImuMeasurement a = interpolate(t0);
   auto it = std::upper_bound(samples_.begin(), samples_.end(), t0,
                              [](double time, const ImuMeasurement& m) { return time < m.t; });
-  for (; it != samples_.end() && it->t < t1; ++it) out.push_back(*it);
-  out.push_back(interpolate(t1));
-  return out;
+  for (; it != samples_.end() && it->t < t1; ++it) {
+    f(a, *it);
+    a = *it;
+  }
+  f(a, interpolate(t1));
 }
 
 Eigen::Vector3d ImuPropagator::angular_rate(double t, const Eigen::Vector3d& b_g) const {
@@ -49,26 +51,25 @@ PropagationStatus ImuPropagator::propagate(State& state, double t) {
     return PropagationStatus::kNoData;
   }
   PropagationStatus status = PropagationStatus::kOk;
-  const std::deque<ImuMeasurement> seg = segment(state.time, t);
   Matrix15d Phi = Matrix15d::Identity();
   Matrix15d Q = Matrix15d::Zero();
   ImuState lin = use_fej_ ? state.imu_fej : state.imu;
   ImuState x = state.imu;
-  for (std::size_t k = 0; k + 1 < seg.size(); ++k) {
-    const double dt = seg[k + 1].t - seg[k].t;
-    if (dt <= 0.0) continue;
+  for_each_interval(state.time, t, [&](const ImuMeasurement& a, const ImuMeasurement& b) {
+    const double dt = b.t - a.t;
+    if (dt <= 0.0) return;
     if (dt > max_gap_s_) status = PropagationStatus::kGap;
     // Midpoint of the two samples: second-order accurate for smooth motion.
-    const Eigen::Vector3d w_m = 0.5 * (seg[k].w_m + seg[k + 1].w_m);
-    const Eigen::Vector3d a_m = 0.5 * (seg[k].a_m + seg[k + 1].a_m);
+    const Eigen::Vector3d w_m = 0.5 * (a.w_m + b.w_m);
+    const Eigen::Vector3d a_m = 0.5 * (a.a_m + b.a_m);
     const ImuState x1 = integrate_step(x, w_m, a_m, dt);
     const Matrix15d Phi_k = transition_matrix(lin, x1, w_m, a_m, dt);
     Phi = (Phi_k * Phi).eval();
     Q = (Phi_k * Q * Phi_k.transpose()).eval() + discrete_noise(noise_, dt);
     x = x1;
     lin = x1;
-    poses_.push(seg[k + 1].t, Pose{x.R_ItoG, x.p_IinG});
-  }
+    poses_.push(b.t, Pose{x.R_ItoG, x.p_IinG});
+  });
   propagate_covariance(state, Phi, Q);
   state.imu = x;
   state.imu_fej = x;
@@ -79,14 +80,11 @@ PropagationStatus ImuPropagator::propagate(State& state, double t) {
 bool ImuPropagator::predict(const ImuState& x0, double t0, double t1, ImuState& x1) const {
   if (samples_.empty() || t1 < t0 || oldest_time() > t0) return false;
   const double t_end = std::min(t1, newest_time());
-  const std::deque<ImuMeasurement> seg = segment(t0, std::max(t0, t_end));
   x1 = x0;
-  for (std::size_t k = 0; k + 1 < seg.size(); ++k) {
-    const double dt = seg[k + 1].t - seg[k].t;
-    if (dt <= 0.0) continue;
-    x1 = integrate_step(x1, 0.5 * (seg[k].w_m + seg[k + 1].w_m),
-                        0.5 * (seg[k].a_m + seg[k + 1].a_m), dt);
-  }
+  for_each_interval(t0, std::max(t0, t_end), [&x1](const ImuMeasurement& a, const ImuMeasurement& b) {
+    const double dt = b.t - a.t;
+    if (dt > 0.0) x1 = integrate_step(x1, 0.5 * (a.w_m + b.w_m), 0.5 * (a.a_m + b.a_m), dt);
+  });
   return true;
 }
 

@@ -16,5 +16,7 @@ std::string set_thread_affinity(const std::vector<int>& cpus);
 std::string lock_all_memory();
 // Both of the above from the configuration (priority 0 / no cpus: nothing done). Errors joined.
 std::string apply_thread_realtime(const std::string& thread_name, const ThreadRealtime& config);
+// The same, a refusal logged as a warning (the thread runs on with normal scheduling).
+void apply_thread_realtime_or_warn(const std::string& thread_name, const ThreadRealtime& config);
 
 }  // namespace licd::daemon

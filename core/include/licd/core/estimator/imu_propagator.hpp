@@ -54,8 +54,10 @@ class ImuPropagator {
 
  private:
   ImuMeasurement interpolate(double t) const;
-  // Measurement intervals covering [t0, t1], end points interpolated.
-  std::deque<ImuMeasurement> segment(double t0, double t1) const;
+  // Calls f(a, b) for each measurement interval covering [t0, t1] in order, the end points
+  // interpolated; allocates nothing (it runs on the IMU-rate pose path).
+  template <class F>
+  void for_each_interval(double t0, double t1, F&& f) const;
 
   ImuNoise noise_;
   double max_gap_s_;
