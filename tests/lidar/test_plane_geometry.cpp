@@ -132,6 +132,31 @@ TEST(PlaneFit, GaussNewtonConvergesFromTheLinearGuess) {
   EXPECT_NEAR(fit->rms, 0.03, 0.006);
 }
 
+// A 15 cm triangle seen 2-4 m away over six frames (3 cm noise): the linear guess must be the
+// patch's plane (the uncentred 4x4 eigenvector favoured distant planes and started
+// Gauss-Newton on a wrong one, 1-7 m RMS, for 3 of 24 such patches).
+TEST(PlaneFit, SmallDistantPatchesFitTheirPlane) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> along(2.0, 4.0);  // farther, noise may tilt the
+  for (int trial = 0; trial < 200; ++trial) {                // plane through the sensor
+    const Eigen::Vector3d n = trial % 2 ? Eigen::Vector3d::UnitY() : Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d t1 = Eigen::Vector3d::UnitX(), t2 = n.cross(t1);
+    const Eigen::Vector3d center = 1.5 * n + along(rng) * t1;
+    std::vector<Eigen::Vector3d> pts;
+    for (int frame = 0; frame < 6; ++frame) {
+      for (const Eigen::Vector2d& uv : {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(0.15, 0.02),
+                                       Eigen::Vector2d(0.03, 0.12)}) {
+        pts.push_back(noisy(center + uv.x() * t1 + uv.y() * t2, rng, 0.0) +
+                      std::normal_distribution<double>(0.0, 0.03)(rng) * n);
+      }
+    }
+    const auto fit = fit_plane(pts);
+    ASSERT_TRUE(fit.has_value());
+    EXPECT_LT(fit->rms_linear, 0.05) << trial;
+    EXPECT_LT(fit->rms, 0.05) << trial;
+  }
+}
+
 TEST(PlaneFit, RejectsDegenerateInput) {
   EXPECT_FALSE(fit_plane({Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0)}).has_value());
   // A plane through the sensor origin has no closest point.

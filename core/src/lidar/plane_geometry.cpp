@@ -127,19 +127,19 @@ double rms_distance(const std::vector<Eigen::Vector3d>& pts, const Eigen::Vector
 std::optional<PlaneFit> fit_plane(const std::vector<Eigen::Vector3d>& pts, double min_distance_m,
                                   int max_iterations) {
   if (pts.size() < 3) return std::nullopt;
-  // Linear guess: [p^T 1] [n; -d] = 0 for every point, least squares under |n| = 1 via the
-  // smallest eigenvector of the 4x4 normal matrix.
-  Eigen::Matrix4d M = Eigen::Matrix4d::Zero();
-  for (const auto& p : pts) {
-    const Eigen::Vector4d row(p.x(), p.y(), p.z(), 1.0);
-    M += row * row.transpose();
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(M);
-  const Eigen::Vector4d v = eig.eigenvectors().col(0);
-  const double norm_n = v.head<3>().norm();
-  if (!(norm_n > 1e-9)) return std::nullopt;
-  Eigen::Vector3d n = v.head<3>() / norm_n;
-  double d = -v(3) / norm_n;
+  // Linear guess: the stacked [p^T 1] [n; -d] = 0 in least squares under |n| = 1. Eliminating
+  // d (= n . centroid) leaves the smallest eigenvector of the centred scatter. (The smallest
+  // eigenvector of the uncentred 4x4 matrix constrains |[n; d]| instead, which favours distant
+  // planes: a small patch a few metres away could start Gauss-Newton on a wrong plane.)
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : pts) centroid += p;
+  centroid /= static_cast<double>(pts.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& p : pts) scatter += (p - centroid) * (p - centroid).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 0.0)) return std::nullopt;  // collinear
+  Eigen::Vector3d n = eig.eigenvectors().col(0);
+  double d = n.dot(centroid);
   if (d < 0) {
     n = -n;
     d = -d;
@@ -167,6 +167,8 @@ std::optional<PlaneFit> fit_plane(const std::vector<Eigen::Vector3d>& pts, doubl
   if (!(pi.norm() > min_distance_m)) return std::nullopt;
   fit.pi = pi;
   fit.rms = rms_distance(pts, pi);
+  fit.points = static_cast<int>(pts.size());
+  fit.normal_information_m2 = eig.eigenvalues()(1);
   return fit;
 }
 

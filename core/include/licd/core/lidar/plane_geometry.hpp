@@ -53,6 +53,10 @@ struct PlaneFit {
   Eigen::Vector3d pi = Eigen::Vector3d::Zero();
   double rms_linear = 0.0, rms = 0.0;  // point-to-plane RMS, m
   int iterations = 0;
+  int points = 0;
+  // Smallest in-plane eigenvalue of the points' scatter, m^2: the information of the normal
+  // (times the point variance) in its worst direction; a 15 cm patch has little, a wall much.
+  double normal_information_m2 = 0.0;
 };
 std::optional<PlaneFit> fit_plane(const std::vector<Eigen::Vector3d>& p_inA,
                                   double min_distance_m = 0.05, int max_iterations = 10);
