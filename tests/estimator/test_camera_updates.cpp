@@ -1,6 +1,7 @@
 // Camera point measurement model and the MSCKF / SLAM point updates: Jacobians against numerical
 // differentiation, the nullspace projection's independence from the landmark, and updates on
 // a synthetic window that reduce the clone errors.
+#include <cstdio>
 #include <random>
 
 #include <Eigen/Eigenvalues>
@@ -184,6 +185,43 @@ TEST(MsckfUpdate, ReducesCloneErrors) {
   // Relative motion is what the camera sees: the covariance shrank.
   const Clone& last = sc.state.camera_clones.rbegin()->second;
   EXPECT_LT(sc.state.P(last.var.index + 3, last.var.index + 3), 0.02 * 0.02);
+}
+
+// Clone errors of 5 cm / 0.3 degrees: the update's first correction is large, so it is
+// relinearized (at most max_iterations times) and ends no worse than one EKF update (here
+// without an IMU to tie the clones together; the corridor's start-up in docs/lidar.md is the
+// case it is for); small errors take one plain EKF update.
+TEST(MsckfUpdate, IteratesWhenTheCorrectionIsLarge) {
+  double plain = 0.0, iterated = 0.0;
+  int runs = 0, iterating = 0;
+  for (unsigned seed = 60; seed < 70; ++seed) {
+    std::mt19937 rng(seed);
+    const Scenario start = make_scenario(rng, 8, 0.05, false);
+    std::vector<const FeatureTrack*> tracks;
+    for (const auto& [id, t] : start.db.tracks()) tracks.push_back(&t);
+    PointUpdateOptions once;
+    once.max_iterations = 1;
+    Scenario a = start;
+    if (msckf_update(a.state, tracks, once).iterations == 0) continue;  // nothing triangulated
+    Scenario b = start;
+    const PointUpdateStats stats = msckf_update(b.state, tracks, PointUpdateOptions{});
+    EXPECT_LE(stats.iterations, PointUpdateOptions{}.max_iterations);
+    EXPECT_TRUE(b.state.is_finite());
+    iterating += stats.iterations > 1 ? 1 : 0;
+    plain += mean_relative_position_error(a);
+    iterated += mean_relative_position_error(b);
+    ++runs;
+  }
+  std::printf("%d updates, %d iterated; relative clone error: plain %.4f m, iterated %.4f m\n", runs,
+              iterating, plain / runs, iterated / runs);
+  ASSERT_GE(runs, 3);
+  EXPECT_GE(iterating, runs / 2);
+  EXPECT_LT(iterated, 1.05 * plain);
+  std::mt19937 rng(55);
+  Scenario small = make_scenario(rng, 8, 0.002, false);
+  std::vector<const FeatureTrack*> tracks;
+  for (const auto& [id, t] : small.db.tracks()) tracks.push_back(&t);
+  EXPECT_EQ(msckf_update(small.state, tracks, PointUpdateOptions{}).iterations, 1);
 }
 
 // Full-state Jacobian of a SLAM point's whitened residuals (as slam_update stacks them: the

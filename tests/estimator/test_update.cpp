@@ -66,6 +66,75 @@ TEST(Update, CompressionOfRankDeficientSystemsFallsBackToQr) {
   EXPECT_TRUE((H.transpose() * r).isApprox(b, 1e-10));
 }
 
+// A state with every kind of variable: IMU, both calibrations, clones of both sensors, a SLAM
+// point and a SLAM plane.
+State full_state(std::mt19937& rng) {
+  State s;
+  int n = kImuErrorSize;
+  for (SensorCalibration* c : {&s.camera_calib, &s.lidar_calib}) {
+    c->R_StoI = so3::exp(test::random_vector(rng, 1.0));
+    c->p_IinS = test::random_vector(rng, 0.1);
+    c->rotation = {n, 3};
+    c->translation = {n + 3, 3};
+    c->time_offset = {n + 6, 1};
+    n += 7;
+  }
+  for (CloneMap* clones : {&s.camera_clones, &s.lidar_clones}) {
+    for (double t : {0.1, 0.2}) {
+      Clone c;
+      c.pose = {so3::exp(test::random_vector(rng, 1.0)), test::random_vector(rng, 3.0)};
+      c.var = {n, 6};
+      n += 6;
+      (*clones)[t] = c;
+    }
+  }
+  s.slam_points[7].p_FinG = test::random_vector(rng, 5.0);
+  s.slam_points[7].var = {n, 3};
+  s.slam_planes[9].pi_inA = Eigen::Vector3d(0.5, -1.0, 2.0);
+  s.slam_planes[9].anchor_time = 0.1;
+  s.slam_planes[9].var = {n + 3, 3};
+  s.P = Eigen::MatrixXd::Identity(n + 6, n + 6);
+  s.imu.R_ItoG = so3::exp(test::random_vector(rng, 1.0));
+  s.imu.p_IinG = test::random_vector(rng, 3.0);
+  return s;
+}
+
+TEST(Update, StateDifferenceInvertsTheCorrection) {
+  std::mt19937 rng(26);
+  const State b = full_state(rng);
+  for (int trial = 0; trial < 5; ++trial) {
+    const Eigen::VectorXd dx = 0.3 * random_matrix(rng, b.dimension(), 1);
+    State a = b;
+    apply_correction(a, dx);
+    EXPECT_LT((state_difference(a, b) - dx).norm(), 1e-9);
+    EXPECT_LT(state_difference(b, b).norm(), 1e-12);
+  }
+}
+
+TEST(Update, IteratedUpdateAtThePriorIsTheEkfUpdate) {
+  std::mt19937 rng(27);
+  const State prior = full_state(rng);
+  LinearizedMeasurement m;
+  m.r = random_matrix(rng, 6, 1);
+  m.H = {random_matrix(rng, 6, 9), {{kImuPos, 3}, {prior.lidar_clones.begin()->second.var.index, 6}}};
+  State ekf = prior, iekf = prior;
+  ekf_update(ekf, m);
+  iterated_ekf_update(iekf, prior, m);
+  EXPECT_LT(state_difference(iekf, ekf).norm(), 1e-12);
+  EXPECT_LT((iekf.P - ekf.P).norm(), 1e-12);
+  // From a state moved away from the prior by dx, a measurement linear in the state gives the
+  // same posterior (Gauss-Newton takes one exact step): r(x) = r(prior) - H (x [-] prior).
+  const Eigen::VectorXd dx = 0.05 * random_matrix(rng, prior.dimension(), 1);
+  State moved = prior;
+  apply_correction(moved, dx);
+  LinearizedMeasurement at_moved = m;
+  const Eigen::VectorXd diff = state_difference(moved, prior);
+  at_moved.r -= m.H.H.leftCols(3) * diff.segment<3>(kImuPos) +
+                m.H.H.rightCols(6) * diff.segment<6>(m.H.vars[1].index);
+  iterated_ekf_update(moved, prior, at_moved);
+  EXPECT_LT(state_difference(moved, ekf).norm(), 1e-9);
+}
+
 TEST(Update, ChiSquareQuantiles) {
   EXPECT_NEAR(chi2_quantile_95(1), 3.8415, 1e-4);
   EXPECT_NEAR(chi2_quantile_95(2), 5.9915, 1e-4);

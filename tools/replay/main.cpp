@@ -36,6 +36,7 @@ struct Outputs {
   std::ofstream trajectory, covariance, calibration;
   std::uint64_t updates = 0;
   licd::estimator::VisualUpdateStats visual;  // summed over the run
+  std::uint64_t msckf_updates = 0, msckf_iterated = 0;  // MSCKF updates, those relinearized
   bool camera = false, lidar = false;  // which calibration lines to write
   licd::replay::LidarUpdateSummary lidar_summary;
   std::unique_ptr<licd::replay::StatsWriter> stats;  // --stats-out
@@ -72,6 +73,8 @@ void write_calibration(std::ofstream& file, double t, const char* sensor, const 
 void write_updates(const FeedResult& r, const Estimator& est, Outputs& out) {
   for (const auto& v : r.visual) {
     add_stats(out.visual.msckf, v.msckf);
+    out.msckf_updates += v.msckf.iterations > 0 ? 1 : 0;
+    out.msckf_iterated += v.msckf.iterations > 1 ? 1 : 0;
     add_stats(out.visual.slam, v.slam);
     out.visual.slam_inserted += v.slam_inserted;
   }
@@ -187,10 +190,13 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(out.updates),
                  static_cast<unsigned long long>(frames_rejected));
     const auto& v = out.visual;
-    std::fprintf(stderr, "  msckf features: %d candidates, %d used, %d failed triangulation, %d failed chi2\n"
+    std::fprintf(stderr, "  msckf features: %d candidates, %d used, %d failed triangulation, %d failed chi2; "
+                 "%llu of %llu updates relinearized\n"
                  "  slam: %d inserted, %d updates used, %d failed chi2\n",
                  v.msckf.candidates, v.msckf.used, v.msckf.rejected_triangulation, v.msckf.rejected_chi2,
-                 v.slam_inserted, v.slam.used, v.slam.rejected_chi2);
+                 static_cast<unsigned long long>(out.msckf_iterated),
+                 static_cast<unsigned long long>(out.msckf_updates), v.slam_inserted, v.slam.used,
+                 v.slam.rejected_chi2);
     if (timing) print_timing(pipeline.times());
     for (int d = 0; d < static_cast<int>(Diagnostic::kCount); ++d) {
       const auto n = est.diagnostic_count(static_cast<Diagnostic>(d));

@@ -64,6 +64,9 @@ std::vector<Field> schema(EstimatorConfig& c) {
   f.push_back({"camera.max_slam_updates", &c.camera.max_slam_updates, 1, 1000000, "-", "updates before a SLAM point is retired"});
   f.push_back({"camera.max_msckf_features", &c.camera.max_msckf_features, 0, 10000, "-", "MSCKF features per update"});
   f.push_back({"camera.chi2_multiplier", &c.camera.chi2_multiplier, 0.1, 100, "-", "scales the 95% threshold"});
+  f.push_back({"camera.max_update_iterations", &c.camera.max_update_iterations, 1, 100, "-", "linearizations of an MSCKF update"});
+  f.push_back({"camera.iterate_above_m", &c.camera.iterate_above_m, 0, 100, "m", "pose correction that relinearizes"});
+  f.push_back({"camera.iterate_above_rad", &c.camera.iterate_above_rad, 0, 10, "rad", "rotation correction that relinearizes"});
   f.push_back({"camera.time_offset_model", &c.camera.time_offset_model, 0, 0, "-", "clone_jacobian | feature_velocity"});
   f.push_back({"lidar.enabled", &c.lidar.enabled, 0, 0, "-", "LiDAR updates"});
   add_calibration(f, "lidar.calibration", c.lidar.calibration, "L");

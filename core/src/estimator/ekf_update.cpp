@@ -1,5 +1,7 @@
 #include "licd/core/estimator/ekf_update.hpp"
 
+#include <algorithm>
+
 #include <boost/math/distributions/chi_squared.hpp>
 #include <Eigen/Cholesky>
 #include <Eigen/QR>
@@ -101,6 +103,64 @@ void ekf_update(State& state, const LinearizedMeasurement& m) {
   state.P.noalias() -= PHt * Kt;  // P - K S K^T == P - PHt S^-1 PHt^T
   enforce_symmetry(state);
   apply_correction(state, dx);
+}
+
+void iterated_ekf_update(State& state, const State& prior, const LinearizedMeasurement& m) {
+  const Eigen::VectorXd diff = state_difference(state, prior);
+  LinearizedMeasurement shifted = m;
+  int col = 0;
+  for (const VarBlock& v : m.H.vars) {
+    shifted.r += m.H.H.middleCols(col, v.size) * diff.segment(v.index, v.size);
+    col += v.size;
+  }
+  state = prior;
+  ekf_update(state, shifted);
+}
+
+Eigen::VectorXd state_difference(const State& a, const State& b) {
+  Eigen::VectorXd dx = Eigen::VectorXd::Zero(b.dimension());
+  const auto rotation = [](const Eigen::Matrix3d& R_a, const Eigen::Matrix3d& R_b) {
+    return so3::log(R_b.transpose() * R_a);  // right perturbation: R_a = R_b exp(dtheta)
+  };
+  dx.segment<3>(kImuTheta) = rotation(a.imu.R_ItoG, b.imu.R_ItoG);
+  dx.segment<3>(kImuBg) = a.imu.b_g - b.imu.b_g;
+  dx.segment<3>(kImuVel) = a.imu.v_IinG - b.imu.v_IinG;
+  dx.segment<3>(kImuBa) = a.imu.b_a - b.imu.b_a;
+  dx.segment<3>(kImuPos) = a.imu.p_IinG - b.imu.p_IinG;
+  const SensorCalibration* calib_a[] = {&a.camera_calib, &a.lidar_calib};
+  const SensorCalibration* calib_b[] = {&b.camera_calib, &b.lidar_calib};
+  for (int k = 0; k < 2; ++k) {
+    const SensorCalibration& ca = *calib_a[k];
+    const SensorCalibration& cb = *calib_b[k];
+    if (cb.rotation.active()) dx.segment<3>(cb.rotation.index) = rotation(ca.R_StoI, cb.R_StoI);
+    if (cb.translation.active()) dx.segment<3>(cb.translation.index) = ca.p_IinS - cb.p_IinS;
+    if (cb.time_offset.active()) dx(cb.time_offset.index) = ca.dt_StoI - cb.dt_StoI;
+  }
+  const CloneMap* clones_a[] = {&a.camera_clones, &a.lidar_clones};
+  const CloneMap* clones_b[] = {&b.camera_clones, &b.lidar_clones};
+  for (int k = 0; k < 2; ++k) {
+    for (const auto& [t, cb] : *clones_b[k]) {
+      const Clone& ca = clones_a[k]->at(t);
+      dx.segment<3>(cb.var.index) = rotation(ca.pose.R_ItoG, cb.pose.R_ItoG);
+      dx.segment<3>(cb.var.index + 3) = ca.pose.p_IinG - cb.pose.p_IinG;
+    }
+  }
+  for (const auto& [id, p] : b.slam_points) dx.segment<3>(p.var.index) = a.slam_points.at(id).p_FinG - p.p_FinG;
+  for (const auto& [id, p] : b.slam_planes) dx.segment<3>(p.var.index) = a.slam_planes.at(id).pi_inA - p.pi_inA;
+  return dx;
+}
+
+CorrectionSize correction_size(const State& state, const Eigen::VectorXd& dx) {
+  CorrectionSize out;
+  const auto add = [&](Eigen::Index rotation_index, Eigen::Index position_index) {
+    out.rotation_rad = std::max(out.rotation_rad, dx.segment<3>(rotation_index).norm());
+    out.position_m = std::max(out.position_m, dx.segment<3>(position_index).norm());
+  };
+  add(kImuTheta, kImuPos);
+  for (const CloneMap* clones : {&state.camera_clones, &state.lidar_clones}) {
+    for (const auto& [t, c] : *clones) add(c.var.index, c.var.index + 3);
+  }
+  return out;
 }
 
 namespace {

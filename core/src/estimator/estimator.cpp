@@ -58,6 +58,9 @@ Estimator::Estimator(const EstimatorConfig& config)
   visual_options_.max_slam_updates = cam.max_slam_updates;
   visual_options_.points.chi2_multiplier = cam.chi2_multiplier;
   visual_options_.points.max_msckf_features = cam.max_msckf_features;
+  visual_options_.points.max_iterations = cam.max_update_iterations;
+  visual_options_.points.iterate_above_m = cam.iterate_above_m;
+  visual_options_.points.iterate_above_rad = cam.iterate_above_rad;
   visual_options_.points.measurement.sigma_normalized = cam.pixel_noise_px / cam.focal_length_px;
   visual_options_.points.measurement.time_offset_model = cam.time_offset_model;
   visual_options_.points.measurement.use_fej = config.use_fej;

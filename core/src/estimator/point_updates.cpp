@@ -54,6 +54,7 @@ PointUpdateStats msckf_update(State& state, const std::vector<const FeatureTrack
     order.resize(static_cast<std::size_t>(options.max_msckf_features));
   }
   std::vector<LinearizedMeasurement> parts;
+  std::vector<const FeatureTrack*> accepted;
   for (const FeatureTrack* track : order) {
     ++stats.candidates;
     const auto p_FinG = triangulate_track(state, *track, options);
@@ -71,13 +72,43 @@ PointUpdateStats msckf_update(State& state, const std::vector<const FeatureTrack
       continue;
     }
     parts.push_back(std::move(*m));
+    accepted.push_back(track);
     ++stats.used;
   }
   if (parts.empty()) return stats;
   LinearizedMeasurement all = stack(parts);
   compress(all.H.H, all.r);
   stats.rows = all.rows();
+  const bool may_iterate = options.max_iterations > 1;
+  const State prior = may_iterate ? state : State{};
   ekf_update(state, all);
+  stats.iterations = 1;
+  const auto small = [&](const State& a, const State& b) {
+    const CorrectionSize c = correction_size(b, state_difference(a, b));
+    return c.position_m < options.iterate_above_m && c.rotation_rad < options.iterate_above_rad;
+  };
+  // Relinearized at the current estimates: the first estimates are what is too far off (a
+  // clone's first estimate along an unobserved corridor axis can be decimetres from its current
+  // one), and with them every iteration would take the same wrong step again.
+  PointUpdateOptions relinearize = options;
+  relinearize.measurement.use_fej = false;
+  while (may_iterate && stats.iterations < options.max_iterations && !small(state, prior)) {
+    parts.clear();
+    for (const FeatureTrack* track : accepted) {  // the same tracks, at the corrected state
+      const auto p_FinG = triangulate_track(state, *track, options);
+      if (!p_FinG) continue;
+      if (auto m = msckf_measurement(state, *track, *p_FinG, relinearize)) parts.push_back(std::move(*m));
+    }
+    if (parts.empty()) break;
+    LinearizedMeasurement again = stack(parts);
+    compress(again.H.H, again.r);
+    State next = state;
+    iterated_ekf_update(next, prior, again);
+    ++stats.iterations;
+    const bool converged = small(next, state);
+    state = std::move(next);
+    if (converged) break;
+  }
   return stats;
 }
 

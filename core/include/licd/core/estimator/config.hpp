@@ -39,6 +39,11 @@ struct CameraConfig {
   int max_msckf_features = 60;          // MSCKF features per update
   double chi2_multiplier = 1.0;         // scales the 95% chi-square threshold
   TimeOffsetModel time_offset_model = TimeOffsetModel::kCloneJacobian;
+  // Iterated MSCKF update (PointUpdateOptions): linearizations at most, and the pose
+  // correction above which the update is linearized again.
+  int max_update_iterations = 4;
+  double iterate_above_m = 0.02;
+  double iterate_above_rad = 0.002;
 };
 
 struct LidarConfig {

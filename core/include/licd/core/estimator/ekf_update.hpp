@@ -39,6 +39,21 @@ LinearizedMeasurement stack(const std::vector<LinearizedMeasurement>& parts);
 // Standard EKF update: K = P H^T S^{-1}, x <- x [+] K r, P <- P - K S K^T.
 void ekf_update(State& state, const LinearizedMeasurement& m);
 
+// Iterated EKF step (Gauss-Newton on the prior and the measurement): with m linearized at
+// `state`, replaces state by prior [+] K (r + H (state [-] prior)), K = P0 H^T S^-1, and P by
+// P0 - K S K^T, P0 the prior's covariance. At state == prior it is ekf_update.
+void iterated_ekf_update(State& state, const State& prior, const LinearizedMeasurement& m);
+
+// a [-] b: the correction dx with apply_correction(b, dx) == a (a, b with the same variables).
+Eigen::VectorXd state_difference(const State& a, const State& b);
+
+// Largest position (m) and rotation (rad) entries of a correction of the IMU and the clones.
+struct CorrectionSize {
+  double position_m = 0.0;
+  double rotation_rad = 0.0;
+};
+CorrectionSize correction_size(const State& state, const Eigen::VectorXd& dx);
+
 // Applies an error-state correction dx (dimension() long) with the state's conventions:
 // right perturbation for rotations, additive otherwise.
 void apply_correction(State& state, const Eigen::VectorXd& dx);

@@ -19,6 +19,14 @@ struct PointUpdateOptions {
   TriangulationOptions triangulation;
   double chi2_multiplier = 1.0;
   int max_msckf_features = 60;  // per update, the longest tracks first
+  // Iterated update: while a correction moves a pose by more than these, the accepted tracks
+  // are triangulated and linearized again at the corrected state and the update redone from
+  // the prior (iterated EKF), at most max_iterations linearizations in all. A filter whose
+  // position along a corridor drifted unobserved for seconds is that far off when the camera
+  // starts to triangulate, and one linearization overshoots (docs/lidar.md, corridor).
+  int max_iterations = 4;
+  double iterate_above_m = 0.02;
+  double iterate_above_rad = 0.002;
 };
 
 struct PointUpdateStats {
@@ -27,6 +35,7 @@ struct PointUpdateStats {
   int rejected_triangulation = 0;
   int rejected_chi2 = 0;
   int rows = 0;  // measurement rows applied (after compression)
+  int iterations = 0;  // linearizations of the MSCKF update (0: no update, 1: plain EKF)
 };
 
 // Triangulates a track at the state's camera clones; nullopt if it fails.
