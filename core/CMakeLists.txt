@@ -30,6 +30,8 @@ add_library(licd_core STATIC
   src/lidar/plane_geometry.cpp
   src/lidar/plane_tracker.cpp
   src/lidar/plane_update.cpp
+  src/lidar/coplanar_tracks.cpp
+  src/lidar/plane_degeneracy.cpp
   src/lidar/lidar_updater.cpp
   src/lidar/lidar_options.cpp
   src/lidar/sweep_poses.cpp

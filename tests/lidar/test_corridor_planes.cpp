@@ -115,7 +115,7 @@ struct Corridor {
       EXPECT_TRUE(m.has_value());
       if (m) all.push_back(*m);
       normals.emplace_back(plane_normal_in_global(state, group.fit.pi, group.track.first_time()),
-                           group.fit.normal_information_m2);
+                           group.fit.normal_information_m2 / (0.03 * 0.03));
     }
     return {estimator::stack(all), normals};
   }
@@ -207,15 +207,21 @@ TEST(CoplanarTracks, KeepsParallelPlanesApart) {
 TEST(UnmeasuredTranslations, FollowTheSpanOfTheNormals) {
   const Eigen::Vector3d ex = Eigen::Vector3d::UnitX(), ey = Eigen::Vector3d::UnitY(),
                         ez = Eigen::Vector3d::UnitZ();
-  EXPECT_TRUE(unmeasured_translations({{ex, 10}, {ey, 10}, {ez, 1}}, 0.01).empty());
-  const auto corridor = unmeasured_translations({{ey, 10}, {-ey, 8}, {ez, 20}, {-ez, 5}}, 0.01);
+  const double wall = 1e4;  // normal known to 0.01 rad
+  EXPECT_TRUE(unmeasured_translations({{ex, wall}, {ey, wall}, {ez, wall}}).empty());
+  const auto corridor = unmeasured_translations({{ey, wall}, {-ey, wall}, {ez, 1e6}, {-ez, wall}});
   ASSERT_EQ(corridor.size(), 1u);
   EXPECT_NEAR(std::abs(corridor[0].dot(ex)), 1.0, 1e-12);
-  const auto floor = unmeasured_translations({{ez, 30}}, 0.01);
+  const auto floor = unmeasured_translations({{ez, 1e6}});
   ASSERT_EQ(floor.size(), 2u);
   for (const Eigen::Vector3d& a : floor) EXPECT_NEAR(a.dot(ez), 0.0, 1e-12);
-  EXPECT_TRUE(unmeasured_translations({{ey, 10}, {ez, 10}}, 0.0).empty()) << "off";
-  EXPECT_TRUE(unmeasured_translations({}, 0.01).empty());
+  // A 15 cm patch (0.1 rad) leaning 5 degrees into the axis is noise: the axis stays unmeasured.
+  const Eigen::Vector3d leaning = (ez + std::tan(5.0 * M_PI / 180.0) * ex).normalized();
+  EXPECT_EQ(unmeasured_translations({{ey, wall}, {ez, 1e6}, {leaning, 100}}).size(), 1u);
+  // A well-known floor does not hide a wall, nor a far end wall seen with 1 degree of noise.
+  EXPECT_EQ(unmeasured_translations({{ez, 1e8}, {ey, wall}}).size(), 1u);
+  EXPECT_TRUE(unmeasured_translations({{ez, 1e8}, {ey, wall}, {ex, 3e3}}).empty());
+  EXPECT_TRUE(unmeasured_translations({}).empty());
 }
 
 TEST(CorridorPlanes, ClaimNoTranslationAlongTheAxis) {
@@ -229,7 +235,7 @@ TEST(CorridorPlanes, ClaimNoTranslationAlongTheAxis) {
     const double lateral_single = posterior_sigma(c.state, single, lateral);
     auto [merged, normals] = c.grouped();
     const double axis_merged = posterior_sigma(c.state, merged, axis);
-    const auto unmeasured = unmeasured_translations(normals, 0.01);
+    const auto unmeasured = unmeasured_translations(normals);
     ASSERT_EQ(unmeasured.size(), 1u);
     remove_unmeasured_translations(merged, c.state, unmeasured);
     const double axis_removed = posterior_sigma(c.state, merged, axis);
@@ -250,7 +256,7 @@ TEST(CorridorPlanes, AnEndWallMeasuresTheAxis) {
   const Corridor c(4, true);
   const Eigen::VectorXd axis = velocity_direction(c.state, Eigen::Vector3d::UnitX());
   const auto [merged, normals] = c.grouped();
-  EXPECT_TRUE(unmeasured_translations(normals, 0.01).empty());
+  EXPECT_TRUE(unmeasured_translations(normals).empty());
   const double sigma = posterior_sigma(c.state, merged, axis);
   std::printf("room: axis velocity sigma %.4f\n", sigma);
   EXPECT_LT(sigma, 0.1);

@@ -11,7 +11,8 @@ namespace licd::replay {
 struct LidarUpdateSummary {
   std::uint64_t scans = 0, processed = 0, msckf_planes = 0, slam_planes_used = 0;
   std::uint64_t slam_planes_inserted = 0, msckf_rejected_chi2 = 0, update_rows = 0;
-  std::uint64_t msckf_noise_directions = 0;
+  std::uint64_t unmeasured_translations = 0;
+  std::uint64_t msckf_tracks = 0, slam_attached_tracks = 0;
   double cpu_ms = 0.0;
   void add(const std::vector<lidar::LidarUpdateStats>& stats);
   void print(std::FILE* f) const;

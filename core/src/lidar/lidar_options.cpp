@@ -33,10 +33,12 @@ std::vector<Field> lidar_option_fields(LidarOptions& o, const std::string& prefi
       {"update.max_msckf_planes", &o.update.max_msckf_planes, 0, 10000, "-", "MSCKF planes per scan"},
       {"update.slam_min_angle_deg", &o.update.slam_min_angle_deg, 0, 90, "deg", "new SLAM plane normal separation"},
       {"update.max_plane_rms_m", &o.update.max_plane_rms_m, 1e-5, 10, "m", "fitted plane point RMS limit"},
+      {"update.merge_coplanar_chi2", &o.update.merge_coplanar_chi2, 0, 1e6, "-", "joint-fit chi2 (3 dof) for one MSCKF plane; 0: off"},
+      {"update.attach_to_slam_planes", &o.update.attach_to_slam_planes, 0, 0, "-", "MSCKF planes on a SLAM plane update it"},
+      {"update.remove_unmeasured_translations", &o.update.remove_unmeasured_translations, 0, 0, "-", "translations no normal of the scan spans are not updated"},
       {"update.min_anchor_distance_m", &o.update.min_anchor_distance_m, 0, 100, "m", "SLAM plane anchor to plane, min"},
       {"update.range_noise", &o.update.range_noise, 0, 0, "-", "point noise along the ray (else isotropic)"},
       {"update.min_point_noise_m", &o.update.min_point_noise_m, 1e-6, 10, "m", "floor of the point-to-plane noise"},
-      {"update.normal_noise_info_ratio", &o.update.normal_noise_info_ratio, 0, 1e6, "-", "MSCKF directions below this x normal-noise information are dropped"},
       {"update.marginalize_oldest_clone", &o.update.marginalize_oldest_clone, 0, 0, "-", "updater keeps the window"},
       {"update.time_offset_model", &o.update.time_offset_model, 0, 0, "-", "clone_jacobian | feature_velocity"},
   };

@@ -2,12 +2,18 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <numbers>
 #include <vector>
+
+#include <Eigen/Eigenvalues>
 
 #include "licd/core/cpu_timer.hpp"
 #include "licd/core/estimator/ekf_update.hpp"
 #include "licd/core/estimator/landmark_ops.hpp"
+#include "licd/core/lidar/coplanar_tracks.hpp"
+#include "licd/core/lidar/plane_degeneracy.hpp"
 #include "licd/core/lidar/plane_update.hpp"
 
 namespace licd::lidar {
@@ -71,23 +77,45 @@ int reanchor_planes_of_oldest(State& state, double min_distance_m, bool use_fej)
   return static_cast<int>(drop.size());
 }
 
-// The MSCKF planes stacked (Eq. (10)) without the directions their normals' fit noise explains.
-estimator::LinearizedMeasurement stacked_without_normal_noise(
-    const std::vector<estimator::LinearizedMeasurement>& parts,
-    std::vector<estimator::LinearizedMeasurement> noise, const PlaneUpdateOptions& o,
-    LidarUpdateStats& stats) {
-  if (!(o.normal_noise_info_ratio > 0.0)) return estimator::stack(parts);
-  int rows = 0;
-  for (const auto& p : parts) rows += p.rows();
-  noise.insert(noise.begin(), parts.begin(), parts.end());  // one variable order for both
-  const estimator::LinearizedMeasurement joint = estimator::stack(noise);
-  estimator::LinearizedMeasurement all{joint.r.head(rows),
-                                       estimator::SparseJacobian{joint.H.H.topRows(rows), joint.H.vars}};
-  const Eigen::Index noise_rows = joint.rows() - rows;
-  const estimator::LinearizedMeasurement d{
-      joint.r.tail(noise_rows), estimator::SparseJacobian{joint.H.H.bottomRows(noise_rows), joint.H.vars}};
-  stats.msckf_noise_directions = drop_normal_noise_directions(all, d, o.normal_noise_info_ratio);
-  return all;
+// A SLAM plane's measurement: the linearization with the plane's own columns.
+estimator::LinearizedMeasurement slam_plane_measurement(const PlaneLinearization& lin,
+                                                        const estimator::PlaneLandmark& plane) {
+  estimator::JacobianBuilder H(static_cast<int>(lin.r.size()));
+  int col = 0;
+  for (const estimator::VarBlock& v : lin.H_x.vars) {
+    H.add(v, 0, lin.H_x.H.middleCols(col, v.size));
+    col += v.size;
+  }
+  H.add(plane.var, 0, lin.H_pi);
+  return {lin.r, H.build()};
+}
+
+// An MSCKF plane that is a SLAM plane's surface: its observations measure that plane (whose
+// normal, fitted to all of the surface seen so far, is far better than the patch's own). The
+// patch's points must fit the plane's estimate about as well as their own fit (nested chi2, 3
+// dof, the plane's estimate taken as exact: conservative), and pass the gate with the state's
+// covariance. Returns the measurement for the best such plane, if any.
+std::optional<estimator::LinearizedMeasurement> measurement_on_slam_plane(
+    const State& state, const PlaneGroup& group, const PlaneLinearizationOptions& lo,
+    const PlaneUpdateOptions& o) {
+  const double cos_max = std::cos(45.0 * std::numbers::pi / 180.0);
+  const Eigen::Vector3d n_inG = plane_normal_in_global(state, group.fit.pi, group.track.first_time());
+  const double own_chi2 = fit_chi2(group.fit, o.point_noise_m);
+  std::optional<estimator::LinearizedMeasurement> best;
+  double best_extra = o.merge_coplanar_chi2;
+  for (const auto& [id, plane] : state.slam_planes) {
+    if (std::abs(plane_normal_in_global(state, plane.pi_inA, plane.anchor_time).dot(n_inG)) < cos_max) continue;
+    auto lin = linearize_plane(state, group.track, plane.pi_inA, plane.anchor_time,
+                               -std::numeric_limits<double>::infinity(), lo);
+    if (!lin || lin->H_x.vars.empty()) continue;
+    const double extra = lin->r.squaredNorm() - own_chi2;
+    if (!(extra < best_extra)) continue;
+    estimator::LinearizedMeasurement m = slam_plane_measurement(*lin, plane);
+    if (!estimator::passes_chi2(state, m, o.chi2_multiplier)) continue;
+    best = std::move(m);
+    best_extra = extra;
+  }
+  return best;
 }
 
 }  // namespace
@@ -118,9 +146,15 @@ LidarUpdateStats LidarUpdater::process(const LidarSweep& sweep, double t_sensor,
   stats.tracking = tracker_.track(state, t_sensor, planar);
   stats.tracked_points = stats.tracking.tracked_points;
   stats.tracking_ms = timer.lap_ms();
+  FinishedPlanes finished = collect_finished_tracks(state, stats);
+  unmeasured_inG_.clear();
+  if (options_.update.remove_unmeasured_translations) {
+    unmeasured_inG_ = unmeasured_translations(scan_normals(state, t_sensor, finished));
+  }
+  stats.unmeasured_translations = static_cast<int>(unmeasured_inG_.size());
   update_slam_planes(state, t_sensor, stats);
   stats.slam_update_ms = timer.lap_ms();
-  use_finished_tracks(state, stats);  // SLAM plane insertion and the MSCKF plane update
+  use_finished_tracks(state, finished, stats);  // SLAM plane insertion and the MSCKF plane update
   stats.msckf_update_ms = timer.lap_ms();
   manage_state(state, stats);
   stats.marginalization_ms = timer.lap_ms();
@@ -135,16 +169,9 @@ void LidarUpdater::update_slam_planes(State& state, double t_new, LidarUpdateSta
   for (const auto& [id, plane] : state.slam_planes) {
     const auto tr = tracker_.tracks().find(id);
     if (tr == tracker_.tracks().end() || tr->second.last_time != t_new) continue;
-    auto lin = linearize_plane(state, tr->second, plane.pi_inA, plane.anchor_time, t_new, lo);
+    const auto lin = linearize_plane(state, tr->second, plane.pi_inA, plane.anchor_time, t_new, lo);
     if (!lin) continue;
-    estimator::JacobianBuilder H(static_cast<int>(lin->r.size()));
-    int col = 0;
-    for (const estimator::VarBlock& v : lin->H_x.vars) {
-      H.add(v, 0, lin->H_x.H.middleCols(col, v.size));
-      col += v.size;
-    }
-    H.add(plane.var, 0, lin->H_pi);
-    estimator::LinearizedMeasurement m{lin->r, H.build()};
+    estimator::LinearizedMeasurement m = slam_plane_measurement(*lin, plane);
     if (!estimator::passes_chi2(state, m, options_.update.chi2_multiplier)) {
       ++stats.slam_rejected_chi2;
       continue;
@@ -153,73 +180,137 @@ void LidarUpdater::update_slam_planes(State& state, double t_new, LidarUpdateSta
   }
   if (parts.empty()) return;
   stats.slam_planes_used = static_cast<int>(parts.size());
-  const estimator::LinearizedMeasurement all = estimator::stack(parts);
+  estimator::LinearizedMeasurement all = estimator::stack(parts);
+  remove_unmeasured_translations(all, state, unmeasured_inG_);
   stats.update_rows += all.rows();
   estimator::ekf_update(state, all);
 }
 
-void LidarUpdater::use_finished_tracks(State& state, LidarUpdateStats& stats) {
+LidarUpdater::FinishedPlanes LidarUpdater::collect_finished_tracks(const State& state,
+                                                                  LidarUpdateStats& stats) {
   const PlaneUpdateOptions& o = options_.update;
-  const PlaneLinearizationOptions lo = linearization_options(o);
   const bool window_full = static_cast<int>(state.lidar_clones.size()) > o.max_clones;
   const double t_oldest = state.lidar_clones.begin()->first;
   // Finished: lost this scan, or spanning the window when its oldest frame leaves it.
-  std::vector<PlaneTrack> finished;
+  FinishedPlanes out;
   for (PlaneTrack& tr : tracker_.lost()) {
-    if (!tr.slam && tr.frames() >= o.min_track_frames) finished.push_back(std::move(tr));
+    if (!tr.slam && tr.frames() >= o.min_track_frames) out.tracks.push_back(std::move(tr));
   }
-  std::vector<std::uint64_t> spanning;
-  for (auto& [id, tr] : tracker_.tracks()) {
+  for (const auto& [id, tr] : tracker_.tracks()) {
     if (!tr.slam && window_full && tr.first_time() <= t_oldest && tr.frames() >= o.min_track_frames) {
-      spanning.push_back(id);
+      out.spanning.push_back(id);
+      out.tracks.push_back(tr);  // a copy: it goes on if it becomes a SLAM plane
     }
   }
-  // SLAM candidates: the window-spanning tracks whose normal is new to the state.
-  for (std::uint64_t id : spanning) {
-    PlaneTrack& tr = tracker_.tracks().at(id);
+  std::sort(out.tracks.begin(), out.tracks.end(),
+            [](const PlaneTrack& a, const PlaneTrack& b) { return a.frames() > b.frames(); });
+  stats.msckf_candidates = static_cast<int>(out.tracks.size());
+  out.grouped = group_coplanar_tracks(state, out.tracks, {o.point_noise_m, o.max_plane_rms_m, o.merge_coplanar_chi2});
+  stats.msckf_rejected_fit += out.grouped.rejected_fit;
+  return out;
+}
+
+std::vector<WeightedNormal> LidarUpdater::scan_normals(const State& state, double t_new,
+                                                       const FinishedPlanes& finished) const {
+  std::vector<WeightedNormal> out;
+  const double point_variance = options_.update.point_noise_m * options_.update.point_noise_m;
+  for (const auto& [id, plane] : state.slam_planes) {
+    const auto tr = tracker_.tracks().find(id);
+    if (tr == tracker_.tracks().end() || tr->second.last_time != t_new) continue;
+    // The normal's information from the filter: 1 / its largest variance.
+    const double d = plane.pi_inA.norm();
+    const Eigen::Vector3d n = plane.pi_inA / d;
+    const Eigen::Matrix3d dn_dpi = (Eigen::Matrix3d::Identity() - n * n.transpose()) / d;
+    const Eigen::Matrix3d P_n =
+        dn_dpi * state.P.block<3, 3>(plane.var.index, plane.var.index) * dn_dpi.transpose();
+    const double var_max = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(P_n).eigenvalues()(2);
+    if (var_max > 0.0) out.emplace_back(plane_normal_in_global(state, plane.pi_inA, plane.anchor_time), 1.0 / var_max);
+  }
+  for (const PlaneGroup& g : finished.grouped.groups) {
+    out.emplace_back(plane_normal_in_global(state, g.fit.pi, g.track.first_time()),
+                     g.fit.normal_information_m2 / point_variance);
+  }
+  return out;
+}
+
+void LidarUpdater::use_finished_tracks(State& state, const FinishedPlanes& finished_planes,
+                                       LidarUpdateStats& stats) {
+  const PlaneUpdateOptions& o = options_.update;
+  const PlaneLinearizationOptions lo = linearization_options(o);
+  const std::vector<PlaneTrack>& finished = finished_planes.tracks;
+  const std::vector<std::uint64_t>& spanning = finished_planes.spanning;
+  const CoplanarGroups& grouped = finished_planes.grouped;
+  std::vector<bool> consumed(grouped.groups.size(), false);
+  // SLAM candidates: planes with a window-spanning track whose normal is new to the state,
+  // inserted with all their tracks' observations (the normal of all the surface seen).
+  for (std::size_t g = 0; g < grouped.groups.size(); ++g) {
     if (static_cast<int>(state.slam_planes.size()) >= o.max_slam_planes) break;
-    const auto fit = fit_track_plane(state, tr);
-    if (!fit || fit->rms > o.max_plane_rms_m) continue;
-    if (fit->pi.norm() < o.min_anchor_distance_m) continue;  // stays an MSCKF plane
-    const Eigen::Vector3d n_inG = plane_normal_in_global(state, fit->pi, tr.first_time());
+    const PlaneGroup& group = grouped.groups[g];
+    const auto spans = std::find_if(group.members.begin(), group.members.end(), [&](std::size_t i) {
+      return std::find(spanning.begin(), spanning.end(), finished[i].id) != spanning.end();
+    });
+    if (spans == group.members.end()) continue;
+    if (group.fit.pi.norm() < o.min_anchor_distance_m) continue;  // stays an MSCKF plane
+    const Eigen::Vector3d n_inG = plane_normal_in_global(state, group.fit.pi, group.track.first_time());
     if (!differs_from_slam_planes(state, n_inG, o.slam_min_angle_deg)) continue;
-    if (insert_slam_plane(state, id, tr, fit->pi, lo, o.chi2_multiplier)) {
-      tr.slam = true;
+    const std::uint64_t id = finished[*spans].id;
+    if (insert_slam_plane(state, id, group.track, group.fit.pi, lo, o.chi2_multiplier)) {
+      tracker_.tracks().at(id).slam = true;  // this track goes on as the plane's
+      consumed[g] = true;
       ++stats.slam_planes_inserted;
     }
   }
   for (std::uint64_t id : spanning) {
-    PlaneTrack& tr = tracker_.tracks().at(id);
-    if (tr.slam) continue;
-    finished.push_back(std::move(tr));
-    tracker_.erase(id);  // its measurements are used now
+    if (!tracker_.tracks().at(id).slam) tracker_.erase(id);  // its measurements are used now
   }
-  std::sort(finished.begin(), finished.end(),
-            [](const PlaneTrack& a, const PlaneTrack& b) { return a.frames() > b.frames(); });
-  stats.msckf_candidates = static_cast<int>(finished.size());
-  std::vector<estimator::LinearizedMeasurement> parts, noise;
-  for (const PlaneTrack& tr : finished) {
-    if (static_cast<int>(parts.size()) >= o.max_msckf_planes) break;
-    const auto fit = fit_track_plane(state, tr);
-    if (!fit || fit->rms > o.max_plane_rms_m) {
-      ++stats.msckf_rejected_fit;
-      continue;
-    }
-    auto m = msckf_plane_measurement(state, tr, fit->pi, lo, o.normal_noise_info_ratio > 0.0);
+  std::vector<estimator::LinearizedMeasurement> parts;
+  const auto use_plane = [&](const PlaneTrack& tr) {
+    const auto fit = fit_track_plane(state, tr);  // at the state after the insertions
+    auto m = fit ? msckf_plane_measurement(state, tr, fit->pi, lo) : std::nullopt;
     if (!m) {
       ++stats.msckf_rejected_fit;
-      continue;
+      return false;
     }
-    if (!estimator::passes_chi2(state, m->m, o.chi2_multiplier)) {
+    if (!estimator::passes_chi2(state, *m, o.chi2_multiplier)) {
       ++stats.msckf_rejected_chi2;
+      return false;
+    }
+    parts.push_back(std::move(*m));
+    return true;
+  };
+  std::vector<estimator::LinearizedMeasurement> on_slam_planes;
+  for (std::size_t g = 0; g < grouped.groups.size(); ++g) {
+    if (consumed[g] || !o.attach_to_slam_planes) continue;
+    if (auto m = measurement_on_slam_plane(state, grouped.groups[g], lo, o)) {
+      on_slam_planes.push_back(std::move(*m));
+      consumed[g] = true;
+      stats.slam_attached_tracks += static_cast<int>(grouped.groups[g].members.size());
+    }
+  }
+  for (std::size_t g = 0; g < grouped.groups.size(); ++g) {
+    if (static_cast<int>(parts.size()) >= o.max_msckf_planes) break;
+    const PlaneGroup& group = grouped.groups[g];
+    if (consumed[g]) continue;
+    if (use_plane(group.track)) {
+      stats.msckf_tracks += static_cast<int>(group.members.size());
       continue;
     }
-    parts.push_back(std::move(m->m));
-    noise.push_back(std::move(m->normal_noise));
+    if (group.members.size() == 1) continue;
+    for (std::size_t i : group.members) {  // a wrong merge must not cost the tracks
+      if (use_plane(finished[i])) ++stats.msckf_tracks;
+    }
+  }
+  if (!on_slam_planes.empty()) {  // no nullspace projection: one update of their own
+    estimator::LinearizedMeasurement attached = estimator::stack(on_slam_planes);
+    remove_unmeasured_translations(attached, state, unmeasured_inG_);
+    estimator::compress(attached.H.H, attached.r);
+    stats.update_rows += attached.rows();
+    estimator::ekf_update(state, attached);
   }
   if (parts.empty()) return;
   stats.msckf_planes = static_cast<int>(parts.size());
-  estimator::LinearizedMeasurement all = stacked_without_normal_noise(parts, noise, o, stats);
+  estimator::LinearizedMeasurement all = estimator::stack(parts);
+  remove_unmeasured_translations(all, state, unmeasured_inG_);
   estimator::compress(all.H.H, all.r);
   stats.update_rows += all.rows();
   estimator::ekf_update(state, all);  // Eq. (10): one stacked update

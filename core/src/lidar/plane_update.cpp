@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/QR>
 
@@ -98,84 +97,16 @@ std::optional<PlaneFit> fit_track_plane(const State& state, const PlaneTrack& tr
   return fit_plane(p_inA);
 }
 
-std::optional<MsckfPlaneMeasurement> msckf_plane_measurement(const State& state,
-                                                             const PlaneTrack& track,
-                                                             const Eigen::Vector3d& pi_inA,
-                                                             const PlaneLinearizationOptions& o,
-                                                             bool with_normal_noise) {
-  const double all_frames = -std::numeric_limits<double>::infinity();
-  auto lin = linearize_plane(state, track, pi_inA, track.first_time(), all_frames, o);
+std::optional<estimator::LinearizedMeasurement> msckf_plane_measurement(
+    const State& state, const PlaneTrack& track, const Eigen::Vector3d& pi_inA,
+    const PlaneLinearizationOptions& o) {
+  auto lin = linearize_plane(state, track, pi_inA, track.first_time(),
+                             -std::numeric_limits<double>::infinity(), o);
   if (!lin || lin->H_x.vars.empty()) return std::nullopt;
-  if (!with_normal_noise) {
-    Eigen::MatrixXd H_x = std::move(lin->H_x.H);
-    Eigen::VectorXd r = std::move(lin->r);
-    if (!estimator::nullspace_project(lin->H_pi, H_x, r)) return std::nullopt;  // Eq. (9)-(10)
-    return MsckfPlaneMeasurement{{std::move(r), {std::move(H_x), lin->H_x.vars}}, {}};
-  }
-  const Eigen::Index n = lin->H_x.H.cols();
-  // The plane's fit covariance from its own whitened rows; the Jacobian's change over its
-  // principal sigmas, dH_k, gives E[dH^T dH] = sum_k dH_k^T dH_k to first order.
-  const Eigen::Matrix3d fit_info = lin->H_pi.transpose() * lin->H_pi;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> fit(fit_info);
-  if (fit.info() != Eigen::Success) return std::nullopt;
-  const Eigen::Vector3d lambda = fit.eigenvalues();
-  if (!(lambda(0) > 1e-12 * lambda(2))) return std::nullopt;
-  Eigen::MatrixXd H_all(lin->r.size(), 4 * n);  // [H_x | dH_1 | dH_2 | dH_3]
-  H_all.leftCols(n) = lin->H_x.H;
-  for (int k = 0; k < 3; ++k) {
-    const Eigen::Vector3d s = fit.eigenvectors().col(k) / std::sqrt(lambda(k));
-    const auto plus = linearize_plane(state, track, pi_inA + s, track.first_time(), all_frames, o);
-    const auto minus = linearize_plane(state, track, pi_inA - s, track.first_time(), all_frames, o);
-    if (!plus || !minus || plus->H_x.H.cols() != n || minus->H_x.H.cols() != n) return std::nullopt;
-    H_all.middleCols((k + 1) * n, n) = 0.5 * (plus->H_x.H - minus->H_x.H);
-  }
+  Eigen::MatrixXd H_x = std::move(lin->H_x.H);
   Eigen::VectorXd r = std::move(lin->r);
-  if (!estimator::nullspace_project(lin->H_pi, H_all, r)) return std::nullopt;  // Eq. (9)-(10)
-  const Eigen::Index m = r.size();
-  Eigen::MatrixXd D(3 * m, n);
-  for (int k = 0; k < 3; ++k) D.middleRows(k * m, m) = H_all.middleCols((k + 1) * n, n);
-  MsckfPlaneMeasurement out;
-  out.m = {std::move(r), estimator::SparseJacobian{H_all.leftCols(n), lin->H_x.vars}};
-  out.normal_noise = {Eigen::VectorXd::Zero(3 * m), estimator::SparseJacobian{std::move(D), lin->H_x.vars}};
-  return out;
-}
-
-int drop_normal_noise_directions(estimator::LinearizedMeasurement& m,
-                                 const estimator::LinearizedMeasurement& noise, double ratio) {
-  if (!(ratio > 0.0) || m.rows() == 0 || noise.H.H.cols() != m.H.H.cols()) return 0;
-  const Eigen::MatrixXd L = m.H.H.transpose() * m.H.H;
-  const Eigen::MatrixXd B = noise.H.H.transpose() * noise.H.H;
-  // Generalized eigenproblem L x = phi (L + B) x on the range of L + B: phi is the share of a
-  // direction's information that is not explained by the normal noise.
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> sum(L + B);
-  const double tol = 1e-12 * std::max(sum.eigenvalues().maxCoeff(), 0.0);
-  std::vector<Eigen::Index> range;
-  for (Eigen::Index j = 0; j < sum.eigenvalues().size(); ++j) {
-    if (sum.eigenvalues()(j) > tol) range.push_back(j);
-  }
-  if (range.empty()) return 0;
-  Eigen::MatrixXd T(L.rows(), static_cast<Eigen::Index>(range.size()));
-  for (std::size_t j = 0; j < range.size(); ++j) {
-    T.col(static_cast<Eigen::Index>(j)) =
-        sum.eigenvectors().col(range[j]) / std::sqrt(sum.eigenvalues()(range[j]));
-  }
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> share(T.transpose() * L * T);
-  const double phi_max = ratio / (1.0 + ratio);  // x^T L x < ratio x^T B x
-  std::vector<Eigen::Index> weak;
-  for (Eigen::Index j = 0; j < share.eigenvalues().size(); ++j) {
-    const double phi = share.eigenvalues()(j);
-    if (phi > 1e-9 && phi < phi_max) weak.push_back(j);  // phi ~ 0: no information to drop
-  }
-  if (weak.empty()) return 0;
-  const Eigen::MatrixXd X = T * share.eigenvectors();
-  Eigen::MatrixXd X_weak(X.rows(), static_cast<Eigen::Index>(weak.size()));
-  for (std::size_t j = 0; j < weak.size(); ++j) X_weak.col(static_cast<Eigen::Index>(j)) = X.col(weak[j]);
-  const Eigen::MatrixXd HX = m.H.H * X_weak;
-  if (!estimator::nullspace_project(HX, m.H.H, m.r)) {
-    m.r.resize(0);  // every row explained by the noise: no update
-    m.H.H.resize(0, m.H.H.cols());
-  }
-  return static_cast<int>(weak.size());
+  if (!estimator::nullspace_project(lin->H_pi, H_x, r)) return std::nullopt;  // Eq. (9)-(10)
+  return estimator::LinearizedMeasurement{std::move(r), {std::move(H_x), lin->H_x.vars}};
 }
 
 bool insert_slam_plane(State& state, std::uint64_t id, const PlaneTrack& track,

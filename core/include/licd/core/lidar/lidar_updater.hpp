@@ -9,8 +9,10 @@
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/pose_buffer.hpp"
 #include "licd/core/estimator/state.hpp"
+#include "licd/core/lidar/coplanar_tracks.hpp"
 #include "licd/core/lidar/deskew.hpp"
 #include "licd/core/lidar/planar_points.hpp"
+#include "licd/core/lidar/plane_degeneracy.hpp"
 #include "licd/core/lidar/plane_tracker.hpp"
 #include "licd/core/measurements.hpp"
 
@@ -24,18 +26,20 @@ struct PlaneUpdateOptions {
   int max_slam_planes = 8;
   double slam_min_angle_deg = 10.0; // new SLAM planes differ this much from every SLAM plane
   double max_plane_rms_m = 0.1;     // fitted planes with a larger point RMS are rejected
+  // Finished MSCKF tracks lying on one plane are used as one plane (coplanar_tracks.hpp): a
+  // track joins when the joint fit adds less than this chi-square (3 dof); 0: every track alone.
+  double merge_coplanar_chi2 = 11.34;
+  // Such planes lying on a SLAM plane (same test against its estimate) update that plane.
+  bool attach_to_slam_planes = true;
+  // Clone translations along directions the scan's plane normals do not span are not updated
+  // (plane_degeneracy.hpp).
+  bool remove_unmeasured_translations = true;
   // SLAM planes are anchored only in clones at least this far from the plane: the closest point
   // n d is singular at d = 0 and badly nonlinear near it (a plane whose extension the sensor
   // crosses); at insertion and at every anchor change, else the plane is marginalized.
   double min_anchor_distance_m = 0.3;
   bool range_noise = false;         // point noise along the ray (see PlaneLinearizationOptions)
   double min_point_noise_m = 0.005; // floor of the point-to-plane noise with range_noise
-  // MSCKF planes: state directions whose information is less than this many times what the
-  // planes' normal fit noise alone puts there are not updated (errors in variables: a patch's
-  // fitted normal leans by its noise, so parallel planes claim the translation along their
-  // common tangent, e.g. a corridor's axis; docs/lidar.md, corridor). 0: off, the default:
-  // the cut removes only part of that information and made fresh corridor seeds worse.
-  double normal_noise_info_ratio = 0.0;
   int max_clones = 8;               // LiDAR window; the oldest clone is marginalized beyond it
   bool marginalize_oldest_clone = true;
   bool use_fej = true;
@@ -68,11 +72,13 @@ struct LidarUpdateStats {
   int tracked_points = 0;
   TrackingStats tracking;
   int msckf_candidates = 0;
-  int msckf_planes = 0;        // used in the stacked update
+  int msckf_planes = 0;        // used in the stacked update (coplanar tracks count once)
+  int msckf_tracks = 0;        // tracks in those planes
   int msckf_rejected_fit = 0;
   int msckf_rejected_chi2 = 0;
-  int msckf_noise_directions = 0;  // state directions dropped: explained by the normals' fit noise
+  int unmeasured_translations = 0;  // directions the scan's planes do not measure (0-2)
   int slam_planes_used = 0;    // SLAM planes updated with this scan
+  int slam_attached_tracks = 0;  // finished MSCKF tracks used as SLAM plane measurements
   int slam_rejected_chi2 = 0;
   int slam_planes_inserted = 0;
   int slam_planes_marginalized = 0;
@@ -102,13 +108,23 @@ class LidarUpdater {
   void reset();
 
  private:
+  // Tracks whose measurements are used this scan, in coplanar groups.
+  struct FinishedPlanes {
+    std::vector<PlaneTrack> tracks;      // lost this scan or spanning the window, longest first
+    std::vector<std::uint64_t> spanning;  // ids of the spanning ones (still in the tracker)
+    CoplanarGroups grouped;
+  };
+  FinishedPlanes collect_finished_tracks(const estimator::State& state, LidarUpdateStats& stats);
+  std::vector<WeightedNormal> scan_normals(const estimator::State& state, double t_new,
+                                           const FinishedPlanes& finished) const;
   void update_slam_planes(estimator::State& state, double t_new, LidarUpdateStats& stats);
-  void use_finished_tracks(estimator::State& state, LidarUpdateStats& stats);
+  void use_finished_tracks(estimator::State& state, const FinishedPlanes& finished, LidarUpdateStats& stats);
   void manage_state(estimator::State& state, LidarUpdateStats& stats);
 
   LidarOptions options_;
   PlaneTracker tracker_;
   DeskewedScan scan_;
+  std::vector<Eigen::Vector3d> unmeasured_inG_;  // this scan's (plane_degeneracy.hpp)
 };
 
 }  // namespace licd::lidar

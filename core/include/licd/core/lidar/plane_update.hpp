@@ -45,24 +45,10 @@ std::optional<PlaneLinearization> linearize_plane(const estimator::State& state,
 // the current estimates.
 std::optional<PlaneFit> fit_track_plane(const estimator::State& state, const PlaneTrack& track);
 
-// MSCKF measurement of one track (nullspace projected), with `normal_noise`: rows D (r = 0,
-// same variables) with D^T D = E[dH^T dH], the information the Jacobian's error alone adds
-// when the plane is off by its fit covariance (H^T H of a fitted plane is biased by it, like
-// the normal equations in errors-in-variables regression; empty unless with_normal_noise);
-// nullopt if unusable.
-struct MsckfPlaneMeasurement {
-  estimator::LinearizedMeasurement m;
-  estimator::LinearizedMeasurement normal_noise;
-};
-std::optional<MsckfPlaneMeasurement> msckf_plane_measurement(
+// MSCKF measurement of one track (nullspace projected, Eq. (9)-(10)); nullopt if unusable.
+std::optional<estimator::LinearizedMeasurement> msckf_plane_measurement(
     const estimator::State& state, const PlaneTrack& track, const Eigen::Vector3d& pi_inA,
-    const PlaneLinearizationOptions& options, bool with_normal_noise = false);
-
-// Projects out of m (left nullspace, as for a nuisance parameter) the state directions x
-// with x^T H^T H x < ratio x^T D^T D x, D = noise.H (same variables as m): information that the
-// planes' normal noise explains. Returns the number of directions removed.
-int drop_normal_noise_directions(estimator::LinearizedMeasurement& m,
-                                 const estimator::LinearizedMeasurement& noise, double ratio);
+    const PlaneLinearizationOptions& options);
 
 // Inserts the track as SLAM plane `id` anchored in its oldest frame: chi-square test of the
 // nullspace part, insertion with cross-covariance, update with the rest. False if rejected.
