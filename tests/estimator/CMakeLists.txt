@@ -20,4 +20,11 @@ if(TARGET lic-replay AND TARGET lic-sim AND TARGET lic-eval AND LICD_PYTHON3)
                    $<TARGET_FILE:lic-sim> $<TARGET_FILE:lic-replay> $<TARGET_FILE:lic-eval>
                    ${CMAKE_CURRENT_BINARY_DIR}/e2e_lidar 0.05)  # measured 0.011 m (seed 3)
   set_tests_properties(test_lidar_replay_end_to_end PROPERTIES TIMEOUT 120)
+  # The corridor (only parallel planes): LIC stays accurate, LI drifts but stays finite.
+  add_test(NAME test_corridor_end_to_end
+           COMMAND ${LICD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_corridor.py
+                   $<TARGET_FILE:lic-sim> $<TARGET_FILE:lic-replay> $<TARGET_FILE:lic-eval>
+                   ${CMAKE_CURRENT_BINARY_DIR}/e2e_corridor
+                   ${LICD_SHARED_DATA_DIR}/trajectories/tum_corridor1.txt)
+  set_tests_properties(test_corridor_end_to_end PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
 endif()
