@@ -199,7 +199,7 @@ void OutputThreads::pose_loop() {
 }
 
 void OutputThreads::can_loop() {
-  (void)apply_thread_realtime("can", realtime_);
+  apply_thread_realtime_or_warn("can", realtime_);  // its own thread: a refusal is logged here
   while (!stop_.load(std::memory_order_acquire)) {
     const std::int64_t next = outputs_.can_cycle(channel_.latest(), monotonic_now_ns());
     // Sleep in short slices so that stopping is prompt.
