@@ -135,6 +135,52 @@ TEST(Update, IteratedUpdateAtThePriorIsTheEkfUpdate) {
   EXPECT_LT(state_difference(moved, ekf).norm(), 1e-9);
 }
 
+// The dense innovation form, which the tall path must reproduce: S = H P H^T + I.
+struct DenseUpdate {
+  double d2;
+  Eigen::VectorXd dx;
+  Eigen::MatrixXd P;
+};
+DenseUpdate dense_update(const State& s, const LinearizedMeasurement& m) {
+  Eigen::MatrixXd H = Eigen::MatrixXd::Zero(m.rows(), s.dimension());
+  int col = 0;
+  for (const VarBlock& v : m.H.vars) {
+    H.middleCols(v.index, v.size) = m.H.H.middleCols(col, v.size);
+    col += v.size;
+  }
+  const Eigen::MatrixXd S = H * s.P * H.transpose() + Eigen::MatrixXd::Identity(m.rows(), m.rows());
+  const Eigen::MatrixXd K = s.P * H.transpose() * S.inverse();
+  return {m.r.dot(S.inverse() * m.r), K * m.r, s.P - K * S * K.transpose()};
+}
+
+// Tall measurements (a SLAM plane inserted from hundreds of points) are compressed before the
+// innovation covariance is formed: the same chi-square and the same update, well-conditioned
+// (Cholesky compression) or rank-deficient (Householder: clone translations an update removed).
+TEST(Update, TallMeasurementsGiveTheDenseChiSquareAndUpdate) {
+  std::mt19937 rng(28);
+  for (const bool rank_deficient : {false, true}) {
+    State prior = full_state(rng);
+    const Eigen::MatrixXd A = random_matrix(rng, prior.dimension(), prior.dimension());
+    prior.P = 0.01 * A * A.transpose() + 0.001 * Eigen::MatrixXd::Identity(prior.dimension(), prior.dimension());
+    LinearizedMeasurement m;
+    m.r = 3.0 * random_matrix(rng, 200, 1);
+    m.H = {random_matrix(rng, 200, 12),
+           {{kImuPos, 3}, {prior.lidar_clones.begin()->second.var.index, 6}, {prior.slam_planes.at(9).var.index, 3}}};
+    if (rank_deficient) m.H.H.col(5).setZero();
+    const DenseUpdate want = dense_update(prior, m);
+    EXPECT_NEAR(mahalanobis_squared(prior, m), want.d2, 1e-8 * want.d2) << "rank deficient " << rank_deficient;
+    State got = prior;
+    ekf_update(got, m);
+    const State shifted = [&] {
+      State x = prior;
+      apply_correction(x, want.dx);
+      return x;
+    }();
+    EXPECT_LT(state_difference(got, shifted).norm(), 1e-9) << "rank deficient " << rank_deficient;
+    EXPECT_LT((got.P - want.P).norm(), 1e-9 * want.P.norm()) << "rank deficient " << rank_deficient;
+  }
+}
+
 TEST(Update, ChiSquareQuantiles) {
   EXPECT_NEAR(chi2_quantile_95(1), 3.8415, 1e-4);
   EXPECT_NEAR(chi2_quantile_95(2), 5.9915, 1e-4);

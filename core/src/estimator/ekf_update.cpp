@@ -60,9 +60,27 @@ Eigen::MatrixXd innovation_covariance(const State& state, const LinearizedMeasur
   S.diagonal().array() += 1.0;
   return S;
 }
+
+bool is_tall(const LinearizedMeasurement& m) { return m.H.H.rows() > m.H.H.cols(); }
+
+// A tall measurement as its n compressed rows; `unexplained` gets |r|^2 minus what they keep,
+// the residual outside H's range (with H = Q1 R1, r1 = Q1^T r: |r|^2 - |r1|^2).
+LinearizedMeasurement compressed(const LinearizedMeasurement& m, double* unexplained = nullptr) {
+  LinearizedMeasurement c = m;
+  compress(c.H.H, c.r);
+  if (unexplained != nullptr) *unexplained = std::max(0.0, m.r.squaredNorm() - c.r.squaredNorm());
+  return c;
+}
 }  // namespace
 
 double mahalanobis_squared(const State& state, const LinearizedMeasurement& m) {
+  // Tall: Q^T S Q = blockdiag(R1 P R1^T + I, I), so the same value costs an n x n solve
+  // instead of a rows x rows one (a SLAM plane is inserted from hundreds of points).
+  if (is_tall(m)) {
+    double unexplained = 0.0;
+    const LinearizedMeasurement c = compressed(m, &unexplained);
+    return mahalanobis_squared(state, c) + unexplained;
+  }
   const Eigen::MatrixXd S = innovation_covariance(state, m);
   return m.r.dot(S.ldlt().solve(m.r));
 }
@@ -95,6 +113,7 @@ LinearizedMeasurement stack(const std::vector<LinearizedMeasurement>& parts) {
 
 void ekf_update(State& state, const LinearizedMeasurement& m) {
   if (m.rows() == 0) return;
+  if (is_tall(m)) return ekf_update(state, compressed(m));  // the same information, n rows
   const Eigen::MatrixXd PHt = covariance_columns(state, m.H.vars) * m.H.H.transpose();  // N x m
   const Eigen::MatrixXd S = innovation_covariance(state, m);
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);

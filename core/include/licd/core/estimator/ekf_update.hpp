@@ -28,7 +28,8 @@ void compress(Eigen::MatrixXd& H, Eigen::VectorXd& r);
 // 95th percentile of the chi-square distribution with dof degrees of freedom (dof >= 1).
 double chi2_quantile_95(int dof);
 
-// r^T (H P H^T + I)^{-1} r.
+// r^T (H P H^T + I)^{-1} r. A tall H (more rows than columns) is compressed first and the
+// residual outside its range added: the same value from an n x n solve.
 double mahalanobis_squared(const State& state, const LinearizedMeasurement& m);
 // Mahalanobis test at 95% (threshold scaled by multiplier).
 bool passes_chi2(const State& state, const LinearizedMeasurement& m, double multiplier = 1.0);
@@ -36,7 +37,8 @@ bool passes_chi2(const State& state, const LinearizedMeasurement& m, double mult
 // Stacks measurements over possibly different variable sets into one.
 LinearizedMeasurement stack(const std::vector<LinearizedMeasurement>& parts);
 
-// Standard EKF update: K = P H^T S^{-1}, x <- x [+] K r, P <- P - K S K^T.
+// Standard EKF update: K = P H^T S^{-1}, x <- x [+] K r, P <- P - K S K^T; a tall H is
+// compressed first (the same information).
 void ekf_update(State& state, const LinearizedMeasurement& m);
 
 // Iterated EKF step (Gauss-Newton on the prior and the measurement): with m linearized at
