@@ -122,7 +122,7 @@ double nees_pos(const RunResult& r) { return r.sum_nees_pos / r.nees_count; }
 // (a fixed 3-D point seen with white noise) only fits over a bounded lifetime, or until an
 // observation fails the chi-square gate. With either the filter stays consistent. A single run's
 // NEES under a biased model is a matter of its realization (at 0.4 px/frame seeds 1-7 range
-// from 4.6 to 49), so the mean over four seeds is checked, at a drift that is still twice the
+// from 4.2 to 49), so the mean over four seeds is checked, at a drift that is still twice the
 // white noise per second of track.
 TEST(EstimatorEndToEnd, SlamPointLifetimeAndGateKeepDriftingLongTracksConsistent) {
   EstimatorConfig bounded = test_config(), unbounded = test_config();
