@@ -1,5 +1,5 @@
 # Command-line tools: simulator, inspection, replay, evaluation, benchmarks. May use any layer.
-add_subdirectory(common)   # licd_toolkit: trajectory files and helpers shared by the tools
+add_subdirectory(common)   # licd_toolkit: helpers shared by the tools (the TUM names, from drivers/recording)
 add_subdirectory(inspect)  # lic-inspect
 add_subdirectory(sim)      # lic-sim and its library
 add_subdirectory(replay)   # lic-replay

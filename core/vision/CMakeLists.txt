@@ -1,5 +1,6 @@
-# licd_vision: the visual front end (corners, KLT tracking, RANSAC, feature database,
-# triangulation). OpenCV stays inside its .cpp files; the headers expose Eigen/POD types.
+# licd_vision: the visual front end (corner grid, KLT tracking, epipolar RANSAC, reference
+# patches). OpenCV stays inside its .cpp files; the headers expose Eigen/POD types. (The feature
+# database and triangulation, which the estimator uses, are in licd_core.)
 
 # Debian ships the OpenCV module packages without OpenCVConfig.cmake (that comes with the
 # libopencv-dev metapackage), so fall back to locating the headers and libraries directly.

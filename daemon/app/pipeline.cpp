@@ -5,7 +5,7 @@
 #include <stdexcept>
 
 #include "licd/daemon/realtime.hpp"
-#include "licd/tools/trajectory_io.hpp"
+#include "licd/drivers/recording/trajectory_io.hpp"
 
 namespace licd::daemon {
 
@@ -188,11 +188,11 @@ void EstimatorLoop::record(const estimator::FeedResult& r, std::int64_t t0_ns) {
   counters_.updates.fetch_add(r.updates.size(), std::memory_order_relaxed);
   if (!trajectory_.is_open()) return;
   for (const auto& e : r.updates) {
-    tools::StampedPose pose;
+    recording::StampedPose pose;
     pose.t = e.t;
     pose.p_IinG = e.p_IinG;
     pose.q_ItoG = Eigen::Quaterniond(e.R_ItoG).normalized();
-    tools::write_tum_line(trajectory_, pose);
+    recording::write_tum_line(trajectory_, pose);
   }
 }
 

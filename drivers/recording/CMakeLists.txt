@@ -11,3 +11,12 @@ target_include_directories(licd_recording PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(licd_recording PUBLIC licd::core licd::driver_common licd::camera_io yaml-cpp
                                      PRIVATE PkgConfig::PCAP Threads::Threads)
 licd_set_warnings(licd_recording)
+
+# licd_trajectory_io: TUM trajectory files ("t x y z qx qy qz qw"), written by licd and the tools
+# and read by lic-eval. Its own small library so that a reader of trajectories links no pcap,
+# OpenCV or yaml-cpp.
+add_library(licd_trajectory_io STATIC src/trajectory_io.cpp)
+add_library(licd::trajectory_io ALIAS licd_trajectory_io)
+target_include_directories(licd_trajectory_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(licd_trajectory_io PUBLIC licd::core)
+licd_set_warnings(licd_trajectory_io)

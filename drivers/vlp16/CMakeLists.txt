@@ -13,5 +13,5 @@ add_library(licd::vlp16 ALIAS licd_vlp16)
 target_include_directories(licd_vlp16 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(licd_vlp16
   PUBLIC licd::core
-  PRIVATE Boost::boost PkgConfig::PCAP spdlog::spdlog)
+  PRIVATE licd::driver_common Boost::boost PkgConfig::PCAP spdlog::spdlog)
 licd_set_warnings(licd_vlp16)

@@ -1,8 +1,7 @@
-# licd_toolkit: helpers shared by the command-line tools (trajectory files, ...).
-add_library(licd_toolkit STATIC
-  src/trajectory_io.cpp
-)
+# licd_toolkit: helpers shared by the command-line tools. The TUM trajectory format moved below
+# the daemon (drivers/recording, licd::trajectory_io); licd/tools/trajectory_io.hpp keeps the
+# tools' spelling (licd::tools::StampedPose, ...) as aliases of it.
+add_library(licd_toolkit INTERFACE)
 add_library(licd::toolkit ALIAS licd_toolkit)
-target_include_directories(licd_toolkit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(licd_toolkit PUBLIC licd::core)
-licd_set_warnings(licd_toolkit)
+target_include_directories(licd_toolkit INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(licd_toolkit INTERFACE licd::trajectory_io)

@@ -14,6 +14,7 @@ std::int64_t read_clock_ns(clockid_t clock) {
 }  // namespace
 
 std::int64_t host_monotonic_ns() { return read_clock_ns(CLOCK_MONOTONIC); }
+std::int64_t host_realtime_ns() { return read_clock_ns(CLOCK_REALTIME); }
 
 std::int64_t realtime_minus_monotonic_ns() {
   // Bracket the realtime read between two monotonic reads; keep the tightest of a few tries

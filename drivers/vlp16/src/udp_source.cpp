@@ -20,6 +20,7 @@
 #include <boost/asio/ip/udp.hpp>
 #pragma GCC diagnostic pop
 
+#include "licd/drivers/common/host_clock.hpp"
 #include "licd/drivers/vlp16/source.hpp"
 
 namespace licd::vlp16 {
@@ -27,12 +28,6 @@ namespace {
 
 namespace asio = boost::asio;
 using asio::ip::udp;
-
-std::int64_t now_ns(clockid_t clock) {
-  timespec ts{};
-  clock_gettime(clock, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
-}
 
 }  // namespace
 
@@ -141,8 +136,8 @@ struct UdpSource::Impl {
   }
 
   void deliver(udp::socket& s, msghdr& msg, std::size_t n) {
-    const std::int64_t real_now = now_ns(CLOCK_REALTIME);
-    const std::int64_t mono_now = now_ns(CLOCK_MONOTONIC);
+    const std::int64_t real_now = host_realtime_ns();
+    const std::int64_t mono_now = host_monotonic_ns();
     std::int64_t utc_ns = real_now;
     for (cmsghdr* c = CMSG_FIRSTHDR(&msg); c != nullptr; c = CMSG_NXTHDR(&msg, c)) {
       if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {

@@ -22,13 +22,11 @@
 #pragma GCC diagnostic pop
 #include <spdlog/spdlog.h>
 
+#include "licd/drivers/common/host_clock.hpp"
+
 namespace licd::xsens {
 
-std::int64_t monotonic_now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
+std::int64_t monotonic_now_ns() { return host_monotonic_ns(); }
 
 // --- SerialPort ---------------------------------------------------------------------------
 

@@ -47,7 +47,7 @@ struct CameraConfig {
 };
 
 struct LidarConfig {
-  bool enabled = false;                 // LiDAR subsystem (issue 5); state slots reserved
+  bool enabled = false;                 // LiDAR clones, plane tracking and updates (LidarUpdater)
   CalibrationConfig calibration;
   double point_noise_m = 0.03;          // 1-sigma of a LiDAR point
   int max_clones = 8;

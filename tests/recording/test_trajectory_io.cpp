@@ -3,10 +3,10 @@
 #include <filesystem>
 #include <sstream>
 
-#include "licd/tools/trajectory_io.hpp"
+#include "licd/drivers/recording/trajectory_io.hpp"
 
 namespace {
-using licd::tools::parse_tum;
+using licd::recording::parse_tum;
 
 TEST(TrajectoryIo, ParsesCommentsAndNormalizesQuaternions) {
   std::istringstream in("# t x y z qx qy qz qw\n\n1.5 1 2 3 0 0 0 2\n2.0 0 0 0 0 0 1 1\n");
@@ -28,13 +28,13 @@ TEST(TrajectoryIo, RejectsAndCountsMalformedLines) {
 }
 
 TEST(TrajectoryIo, WriteThenReadRoundTrips) {
-  licd::tools::StampedPose pose;
+  licd::recording::StampedPose pose;
   pose.t = 1403715273.262140;
   pose.p_IinG = {0.878895, -2.1834, 0.948427};
   pose.q_ItoG = Eigen::Quaterniond(0.069433, -0.824237, -0.106942, -0.551702).normalized();
   const auto path = std::filesystem::temp_directory_path() / "licd_test_tum_roundtrip.txt";
-  licd::tools::write_tum(path, {pose});
-  const auto r = licd::tools::read_tum(path);
+  licd::recording::write_tum(path, {pose});
+  const auto r = licd::recording::read_tum(path);
   std::filesystem::remove(path);
   ASSERT_EQ(r.poses.size(), 1u);
   EXPECT_NEAR(r.poses[0].t, pose.t, 1e-6);
@@ -46,7 +46,7 @@ TEST(TrajectoryIo, ReadsSharedEurocTrajectory) {
   const std::filesystem::path file =
       std::filesystem::path(LICD_SHARED_DATA_DIR) / "trajectories/euroc_V1_01_easy.txt";
   if (!std::filesystem::exists(file)) GTEST_SKIP() << "shared data absent: " << file;
-  const auto r = licd::tools::read_tum(file);
+  const auto r = licd::recording::read_tum(file);
   EXPECT_EQ(r.lines_rejected, 0u) << r.first_error;
   EXPECT_GT(r.poses.size(), 2800u);
   EXPECT_NEAR(r.poses.back().t - r.poses.front().t, 144.7, 0.1);

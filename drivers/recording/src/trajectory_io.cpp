@@ -1,4 +1,4 @@
-#include "licd/tools/trajectory_io.hpp"
+#include "licd/drivers/recording/trajectory_io.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -6,7 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace licd::tools {
+namespace licd::recording {
 
 TrajectoryReadResult parse_tum(std::istream& in) {
   TrajectoryReadResult result;
@@ -70,4 +70,4 @@ void write_tum(const std::filesystem::path& path, const std::vector<StampedPose>
   for (const auto& pose : poses) write_tum_line(out, pose);
 }
 
-}  // namespace licd::tools
+}  // namespace licd::recording

@@ -1,1 +1,0 @@
-licd_add_test(test_trajectory_io SOURCES test_trajectory_io.cpp LIBS licd::toolkit)
