@@ -42,3 +42,4 @@ target_link_libraries(licd_core PUBLIC Eigen3::Eigen yaml-cpp PRIVATE Boost::hea
 licd_set_warnings(licd_core)
 
 add_subdirectory(vision)  # licd_vision: the visual front end (OpenCV inside its .cpp files)
+add_subdirectory(version)  # licd_version: --version of every executable (version, git commit, build type)

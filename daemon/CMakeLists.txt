@@ -37,12 +37,12 @@ add_library(licd_daemon_support STATIC
 add_library(licd::daemon_support ALIAS licd_daemon_support)
 target_include_directories(licd_daemon_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(licd_daemon_support PUBLIC licd::core licd::outputs yaml-cpp Boost::boost Threads::Threads
-                                          PRIVATE PkgConfig::SYSTEMD)
+                                          PRIVATE licd::driver_common PkgConfig::SYSTEMD)
 licd_set_warnings(licd_daemon_support)
 
 # lic-subscribe: prints and checks a pose stream.
 add_executable(lic-subscribe tools/lic_subscribe.cpp)
-target_link_libraries(lic-subscribe PRIVATE licd::outputs CLI11::CLI11)
+target_link_libraries(lic-subscribe PRIVATE licd::outputs licd::version CLI11::CLI11)
 licd_set_warnings(lic-subscribe)
 install(TARGETS lic-subscribe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
@@ -68,11 +68,11 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # licd: the daemon (app/: drivers' threads, estimator loop, modes; main.cpp parses arguments).
-add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/pose_thread.cpp
-                    app/drivers.cpp)
+add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/check_config.cpp app/pipeline.cpp
+                    app/pose_thread.cpp app/drivers.cpp)
 target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::pipeline licd::core licd::vlp16 licd::xsens
-                                   licd::recording licd::driver_common licd::camera_io licd::vision licd::toolkit
-                                   CLI11::CLI11 yaml-cpp)
+                                   licd::recording licd::driver_common licd::camera_io licd::vision licd::trajectory_io
+                                   licd::version CLI11::CLI11 yaml-cpp)
 target_include_directories(licd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
 licd_set_warnings(licd)
 install(TARGETS licd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

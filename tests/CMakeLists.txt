@@ -18,7 +18,7 @@ function(licd_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
-foreach(area core estimator lidar vision vlp16 xsens camera recording sim eval daemon
+foreach(area core estimator lidar vision vlp16 xsens camera recording sim eval daemon version
              observability replay)
   add_subdirectory(${area})
 endforeach()

@@ -8,6 +8,7 @@
 #include <optional>
 
 #include "drivers.hpp"
+#include "licd/daemon/exit_status.hpp"
 #include "licd/daemon/log.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/realtime.hpp"
@@ -61,8 +62,7 @@ CameraIntrinsics camera_intrinsics_for(const DaemonConfig& c, const AppOptions& 
     const recording::RecordingReader probe(o.replay_dir);
     return pipeline::recording_camera_intrinsics(probe.manifest(), o.replay_dir);
   }
-  if (c.camera.calibration.empty()) throw std::runtime_error("sensors.camera.calibration: required with the camera on");
-  return pipeline::camera_intrinsics(c.camera.calibration, c.camera.name);
+  return live_camera_intrinsics(c);
 }
 
 // The daemon's sensor switches decide what the estimator uses.
@@ -132,9 +132,12 @@ int run_daemon(const AppOptions& o) {
     if (!o.replay_dir.empty()) restrict_to_recording(config, o.replay_dir);
     if (config.camera.enabled) intrinsics = camera_intrinsics_for(config, o);
     outputs = std::make_unique<PoseOutputs>(config);
+  } catch (const config::ConfigError& e) {  // restarting cannot help (RestartPreventExitStatus=)
+    log_line(LogPriority::kError, std::string("licd: ") + e.what());
+    return kExitConfigError;
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
-    return 1;
+    return kExitFailure;
   }
   if (config.realtime.lock_memory) {
     const std::string err = lock_all_memory();
@@ -242,9 +245,9 @@ int run_daemon(const AppOptions& o) {
                  static_cast<unsigned long long>(lat.count()), lat.quantile_us(0.5), lat.quantile_us(0.99), lat.max_us());
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
-    return 1;
+    return kExitFailure;
   }
-  return 0;
+  return kExitOk;
 }
 
 int run_status(const std::string& socket_path) {
@@ -252,10 +255,10 @@ int run_status(const std::string& socket_path) {
   const auto json = query_status(socket_path, 1000, error);
   if (!json) {
     std::cerr << "licd status: " << error << "\n";
-    return 1;
+    return kExitFailure;
   }
   std::cout << *json << "\n";
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace licd::daemon

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "licd/core/camera_model.hpp"
 #include "licd/daemon/daemon_config.hpp"
 
 namespace licd::daemon {
@@ -24,7 +25,15 @@ struct AppOptions {
 // Throws config::ConfigError naming the key.
 DaemonConfig load_licd_config(const std::string& file);
 
+// The live camera's intrinsics from sensors.camera.calibration (Kalibr camchain, entry
+// sensors.camera.name). Throws config::ConfigError naming that key.
+CameraIntrinsics live_camera_intrinsics(const DaemonConfig& config);
+
+// Return exit statuses (licd/daemon/exit_status.hpp): a configuration error is kExitConfigError.
 int run_daemon(const AppOptions& options);
 int run_status(const std::string& socket_path);
+// `licd check-config FILE`: loads FILE as the daemon would and checks the files it names;
+// prints "FILE: configuration OK" (stdout) or every error (stderr, one per line).
+int run_check_config(const std::string& file);
 
 }  // namespace licd::daemon

@@ -2,7 +2,7 @@
 
 #include <unistd.h>
 
-#include <ctime>
+#include "licd/drivers/common/host_clock.hpp"
 
 namespace licd::daemon {
 namespace {
@@ -10,16 +10,10 @@ namespace {
 std::atomic<int> g_max_priority{static_cast<int>(LogPriority::kInfo)};
 std::atomic<int> g_fd{2};
 
-std::int64_t clock_ns(clockid_t clock) {
-  timespec ts{};
-  ::clock_gettime(clock, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
 }  // namespace
 
-std::int64_t monotonic_now_ns() { return clock_ns(CLOCK_MONOTONIC); }
-std::int64_t realtime_now_ns() { return clock_ns(CLOCK_REALTIME); }
+std::int64_t monotonic_now_ns() { return host_monotonic_ns(); }
+std::int64_t realtime_now_ns() { return host_realtime_ns(); }
 
 void set_log_max_priority(LogPriority max) { g_max_priority.store(static_cast<int>(max)); }
 void set_log_fd(int fd) { g_fd.store(fd); }

@@ -15,6 +15,7 @@
 #include <boost/asio/ip/udp.hpp>
 
 #include "licd/daemon/pose_stream_checker.hpp"
+#include "licd/version.hpp"
 
 namespace asio = boost::asio;
 using asio::ip::udp;
@@ -66,6 +67,7 @@ void print_summary(const licd::daemon::PoseStreamStats& s) {
 int main(int argc, char** argv) {
   Options o;
   CLI::App app{"Receive and check the licd pose stream"};
+  app.set_version_flag("--version", licd::version_text("lic-subscribe"));
   app.add_option("-p,--port", o.port, "UDP port to listen on")->required();
   app.add_option("-b,--bind", o.bind, "local address to bind (default 0.0.0.0)");
   app.add_option("-g,--group", o.group, "multicast group to join");

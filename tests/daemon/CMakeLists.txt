@@ -84,3 +84,10 @@ endif()
 
 # SocketCAN in a user-mode Linux guest: licd's CAN output on vcan0, decoded by canmatrix.
 add_subdirectory(can_vm)
+
+# licd check-config, exit statuses, --version (the executable, as an operator runs it).
+licd_add_test(test_licd_check_config SOURCES test_licd_check_config.cpp
+  LIBS licd::daemon_support licd::outputs licd::recording licd::xsens)
+target_compile_definitions(test_licd_check_config PRIVATE LICD_EXE="$<TARGET_FILE:licd>"
+                           LICD_PROJECT_VERSION="${PROJECT_VERSION}" LICD_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+add_dependencies(test_licd_check_config licd)

@@ -13,6 +13,7 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
+#include "licd/daemon/exit_status.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd/drivers/common/clock_translator.hpp"
 #include "licd/drivers/recording/recording_reader.hpp"
@@ -398,7 +399,7 @@ TEST(LicdConfig, ErrorsNameTheKey) {
   {
     std::ofstream(dir / "bad.yaml") << "sensors:\n  imu:\n    baud: fast\noutputs:\n  udp:\n    - {host: 127.0.0.1, port: 70000}\n";
   }
-  EXPECT_EQ(run_licd("--config " + (dir / "bad.yaml").string(), dir / "err.txt"), 1);
+  EXPECT_EQ(run_licd("--config " + (dir / "bad.yaml").string(), dir / "err.txt"), licd::daemon::kExitConfigError);
   const std::string err = read_file(dir / "err.txt");
   EXPECT_NE(err.find("sensors.imu.baud"), std::string::npos) << err;
   EXPECT_NE(err.find("outputs.udp[0].port"), std::string::npos) << err;
@@ -406,9 +407,9 @@ TEST(LicdConfig, ErrorsNameTheKey) {
   {
     std::ofstream(dir / "est.yaml") << "imu:\n  gyro_noise_density: -1\n";
   }
-  EXPECT_EQ(run_licd("--config " + (dir / "est.yaml").string(), dir / "err2.txt"), 1);
+  EXPECT_EQ(run_licd("--config " + (dir / "est.yaml").string(), dir / "err2.txt"), licd::daemon::kExitConfigError);
   EXPECT_NE(read_file(dir / "err2.txt").find("gyro_noise_density"), std::string::npos) << read_file(dir / "err2.txt");
-  EXPECT_EQ(run_licd("--config " + kSimConfig + " --udp-out nonsense", dir / "err3.txt"), 1);
+  EXPECT_EQ(run_licd("--config " + kSimConfig + " --udp-out nonsense", dir / "err3.txt"), licd::daemon::kExitConfigError);
   EXPECT_NE(read_file(dir / "err3.txt").find("--udp-out"), std::string::npos) << read_file(dir / "err3.txt");
   fs::remove_all(dir);
 }

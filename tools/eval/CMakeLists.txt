@@ -21,7 +21,7 @@ if(NOT LICD_PYTHON3)
 endif()
 
 add_executable(lic-eval main.cpp)
-target_link_libraries(lic-eval PRIVATE licd::eval CLI11::CLI11)
+target_link_libraries(lic-eval PRIVATE licd::eval licd::version CLI11::CLI11)
 target_compile_definitions(lic-eval PRIVATE
   LICD_EVAL_PYTHON="${LICD_PYTHON3}"
   LICD_EVAL_INSTALLED_PLOT_SCRIPT="${CMAKE_INSTALL_FULL_DATADIR}/licd/plot_eval.py")

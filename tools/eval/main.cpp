@@ -13,6 +13,7 @@
 
 #include "licd/eval/evaluate.hpp"
 #include "licd/eval/report.hpp"
+#include "licd/version.hpp"
 
 namespace {
 
@@ -156,6 +157,7 @@ int run(const Arguments& a) {
 
 int main(int argc, char** argv) {
   CLI::App app{"lic-eval: ATE, RPE, NEES and calibration errors of licd trajectories"};
+  app.set_version_flag("--version", licd::version_text("lic-eval"));
   Arguments a;
   app.add_option("--groundtruth", a.groundtruth, "ground truth, TUM (t x y z qx qy qz qw)");
   auto* estimate = app.add_option("--estimate", a.estimates,

@@ -12,6 +12,6 @@ target_link_libraries(licd_observability PUBLIC licd::core Eigen3::Eigen)
 licd_set_warnings(licd_observability)
 
 add_executable(lic-observability main.cpp)
-target_link_libraries(lic-observability PRIVATE licd::observability CLI11::CLI11)
+target_link_libraries(lic-observability PRIVATE licd::observability licd::version CLI11::CLI11)
 licd_set_warnings(lic-observability)
 install(TARGETS lic-observability RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -7,11 +7,13 @@
 #include <string>
 
 #include "licd/observability/report.hpp"
+#include "licd/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace licd::observability;
   CLI::App app{
       "Observability analysis of the LiDAR-IMU system with planes (LIC-Fusion 2.0 Sec. IV)"};
+  app.set_version_flag("--version", licd::version_text("lic-observability"));
   std::string motion_name = "generic", planes_name = "1", mode = "analytic";
   double duration = 10.0, tol = -1.0;
   bool json = false, cross_check = false;

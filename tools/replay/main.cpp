@@ -25,6 +25,7 @@
 #include "licd/pipeline/recording_pipeline.hpp"
 #include "lidar_summary.hpp"
 #include "stats_writer.hpp"
+#include "licd/version.hpp"
 
 namespace {
 
@@ -130,6 +131,7 @@ std::string read_text(const std::string& path) {
 
 int main(int argc, char** argv) {
   CLI::App app{"lic-replay: run the licd estimator over a recording"};
+  app.set_version_flag("--version", licd::version_text("lic-replay"));
   std::string config_path, recording_dir, trajectory_out, covariance_out, calibration_out, stats_out;
   std::string sensors = "imu,camera";
   bool timing = false;

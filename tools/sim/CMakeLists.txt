@@ -20,6 +20,6 @@ target_link_libraries(licd_sim PUBLIC licd::core licd::toolkit licd::vlp16 licd:
 licd_set_warnings(licd_sim)
 
 add_executable(lic-sim app/main.cpp)
-target_link_libraries(lic-sim PRIVATE licd::sim CLI11::CLI11)
+target_link_libraries(lic-sim PRIVATE licd::sim licd::version CLI11::CLI11)
 licd_set_warnings(lic-sim)
 install(TARGETS lic-sim RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

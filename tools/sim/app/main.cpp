@@ -11,6 +11,7 @@
 #include "licd/sim/live.hpp"
 #include "licd/sim/outputs.hpp"
 #include "licd/sim/scenario.hpp"
+#include "licd/version.hpp"
 
 namespace {
 
@@ -32,6 +33,7 @@ licd::sim::ProgressCallback make_progress_bar() {
 
 int main(int argc, char** argv) {
   CLI::App app{"lic-sim: simulated VLP-16, Xsens MTi and camera with ground truth"};
+  app.set_version_flag("--version", licd::version_text("lic-sim"));
   licd::sim::SimConfig config;
   std::string out_dir;
   std::string trajectory;
