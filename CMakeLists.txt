@@ -44,3 +44,5 @@ endif()
 if(LICD_BUILD_FUZZERS)
   add_subdirectory(fuzz)
 endif()
+
+include(cmake/LicdPackaging.cmake)  # man pages (help2man) and the Debian package (scripts/package.sh)

@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Installs every build and test dependency of licd from Debian packages.
 # Idempotent: packages already present are skipped by apt-get.
+#   scripts/install-deps.sh                    what the native build and the tests need
+#   scripts/install-deps.sh --arm64 SYSROOT    in addition, the arm64 cross build's: the cross
+#                                              compiler, qemu-user and the arm64 libraries in SYSROOT
 set -euo pipefail
 
 packages=(
@@ -14,7 +17,14 @@ packages=(
   socat tcpdump python3 python3-matplotlib
   python3-canmatrix nodejs
   user-mode-linux can-utils kmod iproute2   # SocketCAN test in a UML guest (tests/daemon/can_vm)
+  help2man lintian ccache                   # man pages from --help; the package's lint; objects shared by test and package builds
 )
+
+arm64_sysroot=""
+if [[ ${1:-} == --arm64 ]]; then
+  arm64_sysroot=${2:?--arm64 needs the sysroot directory}
+  packages+=(crossbuild-essential-arm64 qemu-user-static)
+fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -36,4 +46,8 @@ if [[ -z ${LICD_NO_NPM:-} && ! -d $js_dir/node_modules/node-mavlink ]]; then  # 
   command -v npm >/dev/null || DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq npm || true
   (cd "$js_dir" && npm ci --no-audit --no-fund --loglevel=error) ||
     echo "install-deps: npm ci in tests/daemon/js failed; the MAVLink decoder test will skip"
+fi
+
+if [[ -n $arm64_sysroot ]]; then
+  "$(dirname "$0")/make-arm64-sysroot.sh" "$arm64_sysroot"
 fi
