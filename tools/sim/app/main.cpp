@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
+#include "licd/sim/faults.hpp"
 #include "licd/sim/live.hpp"
 #include "licd/sim/outputs.hpp"
 #include "licd/sim/scenario.hpp"
@@ -28,6 +30,13 @@ licd::sim::ProgressCallback make_progress_bar() {
   };
 }
 
+void print_fault_counts(const licd::sim::Simulation::Counts& c) {
+  if (c.fault_dropped + c.fault_added + c.fault_altered == 0) return;
+  std::fprintf(stderr, "lic-sim: faults: %llu events not sent, %llu extra events sent, %llu images altered\n",
+               static_cast<unsigned long long>(c.fault_dropped), static_cast<unsigned long long>(c.fault_added),
+               static_cast<unsigned long long>(c.fault_altered));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -40,6 +49,7 @@ int main(int argc, char** argv) {
   std::string image_format = "png";
   licd::sim::LiveOptions live_options;
   std::string imu_device, image_dir;
+  std::vector<std::string> fault_specs;
 
   app.add_option("--out", out_dir, "Output directory (recording, ground truth, estimator.yaml)");
   app.add_option("--trajectory", trajectory, "TUM trajectory (t x y z qx qy qz qw) to follow")->check(CLI::ExistingFile);
@@ -65,6 +75,9 @@ int main(int argc, char** argv) {
   app.add_option("--position-port", live_options.position_port, "--live: position port")->capture_default_str();
   app.add_option("--imu-device", imu_device, "--live: serial device or pty for the Xbus bytes");
   app.add_option("--image-dir", image_dir, "--live: EuRoC directory the images are written to at their times");
+  app.add_option("--fault", fault_specs,
+                 "Inject a sensor fault KIND@START+DURATION (s; repeatable): imu-gap, camera-freeze, camera-dark, "
+                 "lidar-gap, lidar-duplicate, lidar-replay, clock-step");
   CLI11_PARSE(app, argc, argv);
 
   config.camera = !no_camera;
@@ -77,10 +90,12 @@ int main(int argc, char** argv) {
     return 2;
   }
   try {
+    for (const std::string& spec : fault_specs) config.faults.push_back(licd::sim::parse_fault(spec));
     const licd::sim::Scenario scenario = licd::sim::build_scenario(config);
     std::fprintf(stderr, "lic-sim: %s in world '%s' (%zu polygons), %.1f s, seed %llu\n", scenario.trajectory_name.c_str(),
                  scenario.world.name().c_str(), scenario.world.size(), scenario.motion.duration_s,
                  static_cast<unsigned long long>(config.seed));
+    for (const licd::sim::Fault& f : config.faults) std::fprintf(stderr, "lic-sim: fault %s\n", licd::sim::fault_spec(f).c_str());
     if (scenario.trajectory_lines_rejected > 0) {
       std::fprintf(stderr, "lic-sim: warning: %zu malformed trajectory lines skipped (first: %s)\n",
                    scenario.trajectory_lines_rejected, scenario.trajectory_first_error.c_str());
@@ -94,6 +109,7 @@ int main(int argc, char** argv) {
                    static_cast<unsigned long long>(s.counts.lidar_packets), static_cast<unsigned long long>(s.counts.imu_samples),
                    static_cast<unsigned long long>(s.counts.images), static_cast<unsigned long long>(s.late_events),
                    static_cast<unsigned long long>(s.send_errors));
+      print_fault_counts(s.counts);
       return s.send_errors == 0 ? 0 : 1;
     }
     const auto s = licd::sim::write_recording(scenario, out_dir, make_progress_bar());
@@ -105,6 +121,7 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(s.counts.position_packets),
                  static_cast<unsigned long long>(s.counts.imu_samples), static_cast<unsigned long long>(s.counts.imu_chunks),
                  static_cast<unsigned long long>(s.counts.images));
+    print_fault_counts(s.counts);
     if (s.write_rejected != 0) {
       std::fprintf(stderr, "lic-sim: %llu records were refused by the writers\n", static_cast<unsigned long long>(s.write_rejected));
       return 1;

@@ -106,6 +106,7 @@ YAML::Node simulation_node(const Scenario& s) {
   n["lidar_rpm"] = c.lidar_options.rpm;
   n["lidar_range_noise_m"] = c.lidar_options.range_noise_m;
   n["camera_pixel_noise_gray"] = c.render.pixel_noise_gray;
+  for (const Fault& f : c.faults) n["faults"].push_back(fault_spec(f));
   n["time_model"] =
       "ground truth is on the host monotonic base onto which a minimum-delay translator maps the "
       "IMU; minimum transport delays are folded into the sensor clock origins, so translated sensor "

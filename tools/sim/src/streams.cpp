@@ -104,7 +104,9 @@ class Simulation::ImuStream final : public QueuedStream {
     if (truth_) truth_(t_ns, sample);
     xsens::MtData2Packet packet;
     packet.packet_counter = static_cast<std::uint16_t>(counter_++);
-    const auto ticks = static_cast<std::uint64_t>(std::llround(sample.t * 1e4));
+    // clock-step: the IMU's own clock (10 kHz SampleTimeFine) jumps; arrival is host time.
+    const double clock_s = sample.t + (fault_active(s_.config.faults, FaultKind::ClockStep, sample.t) ? kClockStep_s : 0.0);
+    const auto ticks = static_cast<std::uint64_t>(std::llround(clock_s * 1e4));
     packet.sample_time_fine = static_cast<std::uint32_t>(s_.time.imu_tick_origin + ticks);  // wraps at 2^32
     packet.acceleration = std::array<double, 3>{sample.a_m.x(), sample.a_m.y(), sample.a_m.z()};
     packet.rate_of_turn = std::array<double, 3>{sample.w_m.x(), sample.w_m.y(), sample.w_m.z()};
@@ -204,7 +206,7 @@ class Simulation::LidarStream final : public QueuedStream {
     }
     const std::int64_t t_l_ns = seconds_to_nanoseconds(p.lidar_clock_first_s);
     const std::int64_t stamp_host = lidar_host_ns(t_l_ns);
-    const std::int64_t utc_us = (stamp_host + s_.time.monotonic_to_realtime_ns) / 1000;
+    const std::int64_t utc_us = (stamp_host + clock_step_ns(p.t_first_s) + s_.time.monotonic_to_realtime_ns) / 1000;
     p.raw.timestamp_us = static_cast<std::uint32_t>(utc_us % static_cast<std::int64_t>(vlp16::kMicrosecondsPerHour));
     // Arrives after its last firing plus the minimum delay (the fold) and jitter.
     const std::int64_t arrival =
@@ -225,16 +227,23 @@ class Simulation::LidarStream final : public QueuedStream {
     last_arrival_ = arrival;
   }
 
+  // clock-step: the LiDAR's clock reads ahead while the fault lasts.
+  std::int64_t clock_step_ns(double tau_s) const {
+    return fault_active(s_.config.faults, FaultKind::ClockStep, tau_s) ? seconds_to_nanoseconds(kClockStep_s) : 0;
+  }
+
   void push_position(std::int64_t utc_ns) {
+    const std::int64_t reading_host = utc_ns - s_.time.monotonic_to_realtime_ns;
+    const double tau = nanoseconds_to_seconds(reading_host + s_.time.lidar_fold_ns - s_.time.host_start_ns);
+    const std::int64_t sensor_utc_ns = utc_ns + clock_step_ns(tau);
     vlp16::RawPositionPacket raw;
-    raw.timestamp_us = static_cast<std::uint32_t>((utc_ns / 1000) % static_cast<std::int64_t>(vlp16::kMicrosecondsPerHour));
+    raw.timestamp_us = static_cast<std::uint32_t>((sensor_utc_ns / 1000) % static_cast<std::int64_t>(vlp16::kMicrosecondsPerHour));
     raw.pps = vlp16::PpsStatus::Locked;
-    raw.nmea = gprmc_sentence(utc_ns);
+    raw.nmea = gprmc_sentence(sensor_utc_ns);
     WireEvent e;
     e.kind = WireEvent::Kind::LidarPosition;
-    const std::int64_t reading_host = utc_ns - s_.time.monotonic_to_realtime_ns;
     e.arrival_ns = std::max(last_arrival_ + 50'000, reading_host + 300'000);
-    e.tau_s = nanoseconds_to_seconds(reading_host + s_.time.lidar_fold_ns - s_.time.host_start_ns);
+    e.tau_s = tau;
     e.bytes.resize(vlp16::kPositionPacketSize);
     vlp16::encode_position_packet(raw, std::span<std::uint8_t, vlp16::kPositionPacketSize>(e.bytes.data(), vlp16::kPositionPacketSize));
     last_arrival_ = e.arrival_ns;
@@ -299,7 +308,8 @@ class Simulation::CameraStream final : public Stream {
   bool done_ = false;
 };
 
-Simulation::Simulation(const Scenario& scenario, TruthSink truth) : duration_(scenario.motion.duration_s) {
+Simulation::Simulation(const Scenario& scenario, TruthSink truth)
+    : faults_(scenario.config.faults), duration_(scenario.motion.duration_s) {
   // Tie order on equal arrival times: lidar, imu, camera (as the recording reader).
   if (scenario.config.lidar) streams_.push_back(std::make_unique<LidarStream>(scenario));
   streams_.push_back(std::make_unique<ImuStream>(scenario, std::move(truth)));
@@ -309,19 +319,72 @@ Simulation::Simulation(const Scenario& scenario, TruthSink truth) : duration_(sc
 Simulation::~Simulation() = default;
 
 bool Simulation::next(WireEvent& event) {
-  Stream* best = nullptr;
-  std::int64_t best_arrival = 0;
-  for (auto& s : streams_) {
-    const auto a = s->peek();
-    if (a && (best == nullptr || *a < best_arrival)) {
-      best = s.get();
-      best_arrival = *a;
+  for (;;) {
+    Stream* best = nullptr;
+    std::int64_t best_arrival = 0;
+    for (auto& s : streams_) {
+      const auto a = s->peek();
+      if (a && (best == nullptr || *a < best_arrival)) {
+        best = s.get();
+        best_arrival = *a;
+      }
     }
+    if (!injected_.empty() && (best == nullptr || injected_.begin()->first <= best_arrival)) {
+      event = std::move(injected_.begin()->second);
+      injected_.erase(injected_.begin());
+      ++counts_.fault_added;
+      return true;
+    }
+    if (best == nullptr) return false;
+    best->pop(event, counts_);
+    last_tau_ = std::max(last_tau_, event.tau_s);
+    if (apply_faults(event)) return true;
+    ++counts_.fault_dropped;
   }
-  if (best == nullptr) return false;
-  best->pop(event, counts_);
-  last_tau_ = std::max(last_tau_, event.tau_s);
+}
+
+bool Simulation::apply_faults(WireEvent& e) {
+  if (faults_.empty()) return true;
+  const double tau = e.tau_s;
+  switch (e.kind) {
+    case WireEvent::Kind::ImuBytes: return !fault_active(faults_, FaultKind::ImuGap, tau);
+    case WireEvent::Kind::LidarPosition: return !fault_active(faults_, FaultKind::LidarGap, tau);
+    case WireEvent::Kind::LidarData: {
+      // The older copy is the stream as it was sent kLidarReplayDelay_s earlier: scheduled now,
+      // sent when its time comes, if a lidar-replay fault is active then.
+      const double replay_tau = tau + kLidarReplayDelay_s;
+      if (fault_active(faults_, FaultKind::LidarReplay, replay_tau) && replay_tau <= duration_) {
+        WireEvent copy = e;
+        copy.arrival_ns += seconds_to_nanoseconds(kLidarReplayDelay_s) + 7'000;  // between live packets
+        injected_.emplace(copy.arrival_ns, std::move(copy));
+      }
+      if (fault_active(faults_, FaultKind::LidarGap, tau)) return false;
+      if (fault_active(faults_, FaultKind::LidarDuplicate, tau)) {
+        WireEvent copy = e;
+        copy.arrival_ns += kDuplicateDelay_ns;
+        injected_.emplace(copy.arrival_ns, std::move(copy));
+      }
+      return true;
+    }
+    case WireEvent::Kind::CameraImage: alter_image(e); return true;
+  }
   return true;
+}
+
+void Simulation::alter_image(WireEvent& e) {
+  const bool frozen = fault_active(faults_, FaultKind::CameraFreeze, e.tau_s);
+  if (frozen && !last_good_image_.empty()) {
+    e.image = last_good_image_;  // the same pixels again; the stamp advances
+    ++counts_.fault_altered;
+  } else if (!frozen) {
+    last_good_image_ = e.image;
+  }
+  if (fault_active(faults_, FaultKind::CameraDark, e.tau_s) && !e.image.empty()) {
+    auto dark = std::make_shared<std::vector<std::uint8_t>>(*e.image.pixels);
+    for (std::uint8_t& px : *dark) px = static_cast<std::uint8_t>(px / 32);
+    e.image.pixels = std::move(dark);
+    ++counts_.fault_altered;
+  }
 }
 
 double Simulation::progress() const { return duration_ > 0.0 ? std::clamp(last_tau_ / duration_, 0.0, 1.0) : 1.0; }

@@ -8,6 +8,7 @@
 
 #include "licd/sim/calibration.hpp"
 #include "licd/sim/camera_render.hpp"
+#include "licd/sim/faults.hpp"
 #include "licd/sim/imu_synth.hpp"
 #include "licd/sim/lidar_synth.hpp"
 #include "licd/sim/motion.hpp"
@@ -36,6 +37,7 @@ struct SimConfig {
   std::uint32_t imu_baud = 921600;
   bool imu_sdi = false;         // also send DeltaQ / DeltaV (strapdown integration) items
   WorldOptions world_options;
+  std::vector<Fault> faults;    // --fault KIND@START+DURATION (faults.hpp)
 };
 
 // Time bases, all in nanoseconds. The ground-truth time base is the host CLOCK_MONOTONIC

@@ -4,11 +4,13 @@
 // Arrival jitter is drawn from the seed; everything is deterministic.
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
 
 #include "licd/core/measurements.hpp"
+#include "licd/sim/faults.hpp"
 #include "licd/sim/scenario.hpp"
 
 namespace licd::sim {
@@ -40,6 +42,8 @@ class Simulation {
   struct Counts {
     std::uint64_t imu_samples = 0, imu_chunks = 0, lidar_packets = 0, position_packets = 0, images = 0;
     std::uint64_t lidar_returns = 0;
+    // --fault: events not sent, extra events sent (duplicates, replayed copies), events altered
+    std::uint64_t fault_dropped = 0, fault_added = 0, fault_altered = 0;
   };
   const Counts& counts() const { return counts_; }
 
@@ -49,7 +53,14 @@ class Simulation {
   class ImuStream;
   class LidarStream;
   class CameraStream;
+  // Applies the faults to an event popped from a stream; false: the event is not sent.
+  bool apply_faults(WireEvent& event);
+  void alter_image(WireEvent& event);
+
   std::vector<std::unique_ptr<Stream>> streams_;
+  std::vector<Fault> faults_;
+  std::multimap<std::int64_t, WireEvent> injected_;  // extra events by arrival (duplicates, replays)
+  GrayImage last_good_image_;                        // what camera-freeze repeats
   double last_tau_ = 0.0;
   double duration_ = 0.0;
   Counts counts_;
