@@ -13,6 +13,7 @@
 #include "licd/daemon/realtime.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd/daemon/systemd_notify.hpp"
+#include "licd/pipeline/recording_pipeline.hpp"
 #include "pipeline.hpp"
 #include "pose_thread.hpp"
 
@@ -46,20 +47,33 @@ DaemonConfig prepare_config(const AppOptions& o) {
   return c;
 }
 
-// A replay runs the sensors the recording has (and the configuration enables).
+// A replay runs the sensors the source has (and the configuration enables).
 void restrict_to_recording(DaemonConfig& c, const std::string& dir) {
-  const recording::RecordingReader probe(dir);
-  c.imu.enabled = c.imu.enabled && probe.manifest().imu.has_value();
-  c.lidar.enabled = c.lidar.enabled && probe.manifest().lidar.has_value();
-  c.camera.enabled = c.camera.enabled && !probe.manifest().cameras.empty();
+  const auto probe = recording::open_replay_source(dir);
+  c.imu.enabled = c.imu.enabled && probe->contents().imu;
+  c.lidar.enabled = c.lidar.enabled && probe->contents().lidar;
+  c.camera.enabled = c.camera.enabled && !probe->contents().cameras.empty();
   if (!c.imu.enabled) throw std::runtime_error(dir + ": the recording has no IMU stream (the base sensor)");
 }
 
-// The camera's intrinsics: the recording's camchain in a replay, sensors.camera.calibration live.
+// A dataset's calibration (camera-IMU extrinsics, IMU noise) where the configuration's
+// estimator section is silent, as lic-replay does (pipeline::estimator_config_for_source).
+void apply_source_calibration(DaemonConfig& c, const std::string& dir) {
+  const auto probe = recording::open_replay_source(dir);
+  YAML::Emitter text;
+  text << c.estimator;
+  const auto result = pipeline::estimator_config_for_source(c.estimator.IsDefined() && !c.estimator.IsNull() ? text.c_str() : "",
+                                                            probe->contents());
+  if (!result.ok) throw std::runtime_error("estimator: " + result.error);
+  c.estimator_config = result.config;
+}
+
+// The camera's intrinsics: the replay source's calibration (a recording's camchain, a
+// dataset's sensor.yaml) in a replay, sensors.camera.calibration live.
 CameraIntrinsics camera_intrinsics_for(const DaemonConfig& c, const AppOptions& o) {
   if (!o.replay_dir.empty()) {
-    const recording::RecordingReader probe(o.replay_dir);
-    return pipeline::recording_camera_intrinsics(probe.manifest(), o.replay_dir);
+    const auto probe = recording::open_replay_source(o.replay_dir);
+    return pipeline::source_camera_intrinsics(probe->contents());
   }
   if (c.camera.calibration.empty()) throw std::runtime_error("sensors.camera.calibration: required with the camera on");
   return pipeline::camera_intrinsics(c.camera.calibration, c.camera.name);
@@ -129,7 +143,10 @@ int run_daemon(const AppOptions& o) {
   std::optional<CameraIntrinsics> intrinsics;
   try {
     config = prepare_config(o);
-    if (!o.replay_dir.empty()) restrict_to_recording(config, o.replay_dir);
+    if (!o.replay_dir.empty()) {
+      restrict_to_recording(config, o.replay_dir);
+      apply_source_calibration(config, o.replay_dir);
+    }
     if (config.camera.enabled) intrinsics = camera_intrinsics_for(config, o);
     outputs = std::make_unique<PoseOutputs>(config);
   } catch (const std::exception& e) {

@@ -207,6 +207,24 @@ void CameraThread::register_status(StatusBoard& board) {
 
 // --- replay -----------------------------------------------------------------------------------
 
+namespace {
+
+void shift(Stamp& s, std::int64_t offset_ns) {
+  s.sensor_ns += offset_ns;
+  s.arrival_ns += offset_ns;
+  s.host_ns += offset_ns;
+}
+
+// A later --loop pass: the decoded stamps move with the arrival times (raw bytes are stamped
+// by the decoders' translators from the shifted arrival times).
+void shift_stamps(recording::Event& ev, std::int64_t offset_ns) {
+  if (ev.kind == recording::Event::CameraImage) shift(ev.frame.stamp, offset_ns);
+  if (ev.kind == recording::Event::ImuDecoded) shift(ev.imu.stamp, offset_ns);
+  if (ev.kind == recording::Event::LidarSweepDecoded) shift(ev.sweep.stamp, offset_ns);
+}
+
+}  // namespace
+
 ReplaySource::ReplaySource(const DaemonConfig& config, ReplayOptions options, SensorQueues& queues,
                            SensorHealth& health)
     : config_(config), options_(std::move(options)), queues_(queues), health_(health) {
@@ -214,7 +232,7 @@ ReplaySource::ReplaySource(const DaemonConfig& config, ReplayOptions options, Se
 }
 
 void ReplaySource::open_pass() {
-  reader_ = std::make_unique<recording::RecordingReader>(options_.dir);
+  reader_ = recording::open_replay_source(options_.dir);
   pipeline::MeasurementSinks sinks;
   sinks.imu = [this](const ImuSample& s) {
     health_.imu.seen(monotonic_now_ns());
@@ -224,7 +242,7 @@ void ReplaySource::open_pass() {
   };
   if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { push_waiting(queues_.lidar, std::move(sweep)); };
   if (config_.camera.enabled) sinks.camera = [this](const CameraFrame& frame) { on_image(frame); };
-  decoder_ = std::make_unique<pipeline::RecordingDecoder>(reader_->manifest(), std::move(sinks));
+  decoder_ = std::make_unique<pipeline::RecordingDecoder>(reader_->contents(), std::move(sinks));
 }
 
 ReplaySource::~ReplaySource() {
@@ -252,15 +270,12 @@ void ReplaySource::run(std::stop_token stop) {
       auto ev = reader_->next();
       if (!ev) break;
       ev->arrival_ns += offset_ns;
-      if (ev->kind == recording::Event::CameraImage) {
-        ev->frame.stamp.sensor_ns += offset_ns;
-        ev->frame.stamp.arrival_ns += offset_ns;
-        ev->frame.stamp.host_ns += offset_ns;
-      }
+      shift_stamps(*ev, offset_ns);
       last_arrival_ns = std::max(last_arrival_ns, ev->arrival_ns);
       pace(stop, ev->arrival_ns);
       events_.fetch_add(1, std::memory_order_relaxed);
-      if (ev->kind == recording::Event::LidarUdp && config_.lidar.enabled) health_.lidar.seen(monotonic_now_ns());
+      const bool lidar_event = ev->kind == recording::Event::LidarUdp || ev->kind == recording::Event::LidarSweepDecoded;
+      if (lidar_event && config_.lidar.enabled) health_.lidar.seen(monotonic_now_ns());
       decoder_->push(*ev);
     }
     if (!stop.stop_requested()) decoder_->finish();

@@ -4,7 +4,7 @@
 //   LiveLidar    VLP-16 UDP (UdpSource) -> pipeline::LidarInput -> LidarSweep
 //   LiveCamera   V4L2 (camera::V4l2Camera; reopened when the device fails) -> CameraFrame
 //   CameraThread the camera's KLT front end (pipeline::CameraFrontEnd): images -> feature frames
-//   ReplaySource a recording read in arrival order and paced at real time, scaled (--speed)
+//   ReplaySource a recording::ReplaySource (recording, dataset) read in arrival order and paced at real time, scaled (--speed)
 //                or as fast as the estimator takes it (--fast), decoded by the same
 //                pipeline::RecordingDecoder as lic-replay's and pushed into the same queues.
 //                Unlike a live driver it waits for room instead of dropping: a replay loses
@@ -22,7 +22,7 @@
 #include "licd/daemon/status_board.hpp"
 #include "licd/drivers/common/clock_translator.hpp"
 #include "licd/drivers/recording/recorder.hpp"
-#include "licd/drivers/recording/recording_reader.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 #include "licd/drivers/vlp16/driver.hpp"
 #include "licd/drivers/xsens/serial_source.hpp"
 #include "licd/pipeline/camera_front_end.hpp"
@@ -107,13 +107,13 @@ struct ReplayOptions {
 
 class ReplaySource {
  public:
-  // Throws recording::ManifestError when the directory is not a recording.
+  // Throws std::runtime_error (recording::ManifestError) when the path is no replay source.
   ReplaySource(const DaemonConfig& config, ReplayOptions options, SensorQueues& queues, SensorHealth& health);
   ~ReplaySource();
   void start();
   bool finished() const { return finished_.load(std::memory_order_acquire); }
   void register_status(StatusBoard& board);
-  const recording::Manifest& manifest() const { return reader_->manifest(); }
+  const recording::SourceContents& contents() const { return reader_->contents(); }
 
  private:
   void open_pass();  // a fresh reader and decoder (the decoders' clock translators start over)
@@ -129,7 +129,7 @@ class ReplaySource {
   ReplayOptions options_;
   SensorQueues& queues_;
   SensorHealth& health_;
-  std::unique_ptr<recording::RecordingReader> reader_;
+  std::unique_ptr<recording::ReplaySource> reader_;
   std::unique_ptr<pipeline::RecordingDecoder> decoder_;
   std::stop_token stop_;  // run()'s token (the decoder's sinks use it)
   std::int64_t first_arrival_ns_ = INT64_MIN, start_ns_ = 0;

@@ -1,9 +1,13 @@
-# licd_recording: recording directories (manifest, pcap streams, EuRoC images) and replay.
+# licd_recording: recording directories (manifest, pcap streams, EuRoC images) and replay
+# sources (licd recordings, EuRoC/TUM-VI datasets) behind one interface (replay_source.hpp).
 find_package(Threads REQUIRED)
 add_library(licd_recording STATIC
   src/manifest.cpp
   src/pcap_writers.cpp
   src/recording_reader.cpp
+  src/replay_source.cpp
+  src/euroc_dataset.cpp
+  src/euroc_source.cpp
   src/recorder.cpp
 )
 add_library(licd::recording ALIAS licd_recording)

@@ -1,4 +1,5 @@
-// lic-replay: runs the estimator over a recording as fast as possible, single-threaded and
+// lic-replay: runs the estimator over a recording (or a EuRoC/TUM-VI dataset folder; any
+// recording::ReplaySource, the format detected from the path) as fast as possible, single-threaded and
 // deterministic, writing the trajectory (TUM), the pose covariance (COV.txt) and the
 // calibration estimates (CALIB.txt) after every filter update. Formats: docs/evaluation.md.
 //
@@ -134,7 +135,9 @@ int main(int argc, char** argv) {
   std::string sensors = "imu,camera";
   bool timing = false;
   app.add_option("--config", config_path, "estimator configuration (YAML)")->required();
-  app.add_option("--recording", recording_dir, "recording directory")->required();
+  app.add_option("--recording", recording_dir,
+                 "licd recording directory, or EuRoC/TUM-VI dataset folder (holding mav0/, or mav0/ itself)")
+      ->required();
   app.add_option("--trajectory-out", trajectory_out, "EST.txt: TUM trajectory")->required();
   app.add_option("--covariance-out", covariance_out, "COV.txt: 6x6 (orientation, position) covariance");
   app.add_option("--calibration-out", calibration_out, "CALIB.txt: camera-IMU calibration");
@@ -152,7 +155,9 @@ int main(int argc, char** argv) {
       if (s != "imu" && s != "camera" && s != "lidar") throw std::runtime_error("unknown sensor '" + s + "'");
     }
 
-    const auto cfg = licd::estimator::parse_estimator_config(read_text(config_path));
+    // The source's calibration (a dataset's sensor.yaml) where the configuration is silent.
+    auto source = licd::recording::open_replay_source(recording_dir);
+    const auto cfg = licd::pipeline::estimator_config_for_source(read_text(config_path), source->contents());
     if (!cfg.ok) throw std::runtime_error(config_path + ": " + cfg.error);
     licd::estimator::EstimatorConfig config = cfg.config;
     config.camera.enabled = config.camera.enabled && use.count("camera") != 0;
@@ -162,7 +167,7 @@ int main(int argc, char** argv) {
     }
 
     // recording -> decoders, KLT front end -> estimator (licd::pipeline); one line per update.
-    licd::pipeline::RecordingPipeline pipeline(config, recording_dir);
+    licd::pipeline::RecordingPipeline pipeline(config, std::move(source));
     const Estimator& est = pipeline.estimator();
     Outputs out;
     out.trajectory.open(trajectory_out);

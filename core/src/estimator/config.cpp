@@ -86,8 +86,11 @@ void check_consistency(const EstimatorConfig& c) {
 
 }  // namespace
 
-ConfigResult parse_estimator_config(const std::string& yaml_text) {
+ConfigResult parse_estimator_config(const std::string& yaml_text) { return parse_estimator_config(yaml_text, EstimatorConfig{}); }
+
+ConfigResult parse_estimator_config(const std::string& yaml_text, const EstimatorConfig& defaults) {
   ConfigResult result;
+  result.config = defaults;
   result.error = config_schema::read_document(yaml_text, [&result](const YAML::Node& root) {
     if (!root.IsNull()) config_schema::walk(root, schema(result.config));
     check_consistency(result.config);

@@ -38,11 +38,10 @@ CameraIntrinsics camera_intrinsics(const std::filesystem::path& camchain, const 
   throw std::runtime_error(camchain.string() + ": no camera '" + name + "'");
 }
 
-CameraIntrinsics recording_camera_intrinsics(const recording::Manifest& manifest, const std::filesystem::path& dir) {
-  if (manifest.cameras.empty()) throw std::runtime_error("the recording has no camera");
-  const auto& cam = manifest.cameras.front();
-  if (cam.calibration.empty()) throw std::runtime_error("camera " + cam.name + " has no calibration file");
-  return camera_intrinsics(dir / cam.calibration, cam.name);
+CameraIntrinsics source_camera_intrinsics(const recording::SourceContents& contents) {
+  if (contents.calibration.camera) return *contents.calibration.camera;
+  throw std::runtime_error(contents.calibration.camera_error.empty() ? "the source has no camera calibration"
+                                                                     : contents.calibration.camera_error);
 }
 
 void set_camera_intrinsics(estimator::EstimatorConfig& config, const CameraIntrinsics& intrinsics) {

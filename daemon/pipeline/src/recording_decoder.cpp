@@ -4,17 +4,18 @@
 
 namespace licd::pipeline {
 
-RecordingDecoder::RecordingDecoder(const recording::Manifest& manifest, MeasurementSinks sinks)
+RecordingDecoder::RecordingDecoder(const recording::SourceContents& contents, MeasurementSinks sinks)
     : sinks_(std::move(sinks)) {
-  if (sinks_.imu && !manifest.imu) throw std::runtime_error("the recording has no IMU stream");
-  if (sinks_.camera && manifest.cameras.empty()) throw std::runtime_error("the recording has no camera");
+  const std::string what = contents.format == "licd-recording" ? "the recording" : contents.path.string();
+  if (sinks_.imu && !contents.imu) throw std::runtime_error(what + " has no IMU stream");
+  if (sinks_.camera && contents.cameras.empty()) throw std::runtime_error(what + " has no camera");
   if (sinks_.lidar) {
-    if (!manifest.lidar) throw std::runtime_error("the recording has no lidar");
-    lidar_ = std::make_unique<LidarInput>(manifest.lidar->data_port, manifest.lidar->position_port, sinks_.lidar);
+    if (!contents.lidar) throw std::runtime_error(what + " has no lidar");
+    lidar_ = std::make_unique<LidarInput>(contents.lidar_data_port, contents.lidar_position_port, sinks_.lidar);
   }
 }
 
-void RecordingDecoder::push(const recording::Event& ev) {
+void RecordingDecoder::push(recording::Event& ev) {
   switch (ev.kind) {
     case recording::Event::ImuSerial:
       if (sinks_.imu) imu_.push(ev.bytes, ev.arrival_ns, sinks_.imu);
@@ -24,6 +25,12 @@ void RecordingDecoder::push(const recording::Event& ev) {
       break;
     case recording::Event::CameraImage:
       if (sinks_.camera) sinks_.camera(ev.frame);
+      break;
+    case recording::Event::ImuDecoded:  // stamped by the source (replay_source.hpp: Time)
+      if (sinks_.imu) sinks_.imu(ev.imu);
+      break;
+    case recording::Event::LidarSweepDecoded:
+      if (sinks_.lidar) sinks_.lidar(ev.sweep);
       break;
   }
 }

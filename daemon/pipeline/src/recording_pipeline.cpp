@@ -7,10 +7,13 @@ namespace licd::pipeline {
 
 double thread_cpu_seconds() { return 1e-3 * licd::thread_cpu_ms(); }
 
-RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, const std::filesystem::path& dir)
-    : config_(std::move(config)), reader_(dir) {
+RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, const std::filesystem::path& path)
+    : RecordingPipeline(std::move(config), recording::open_replay_source(path)) {}
+
+RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, std::unique_ptr<recording::ReplaySource> source)
+    : config_(std::move(config)), source_(std::move(source)) {
   if (config_.camera.enabled) {
-    const CameraIntrinsics intrinsics = recording_camera_intrinsics(reader_.manifest(), dir);
+    const CameraIntrinsics intrinsics = source_camera_intrinsics(source_->contents());
     set_camera_intrinsics(config_, intrinsics);
     vision::set_vision_threads(1);  // one core, deterministic
     camera_ = std::make_unique<CameraFrontEnd>(intrinsics);
@@ -25,14 +28,14 @@ RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, const st
   };
   if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { (*sink_)(estimator_->feed_lidar(sweep)); };
   if (camera_) sinks.camera = [this](const CameraFrame& frame) { on_frame(frame); };
-  decoder_ = std::make_unique<RecordingDecoder>(reader_.manifest(), std::move(sinks));
+  decoder_ = std::make_unique<RecordingDecoder>(source_->contents(), std::move(sinks));
 }
 
 RecordingPipeline::~RecordingPipeline() = default;
 
 void RecordingPipeline::run(const ResultSink& sink) {
   sink_ = &sink;
-  while (auto ev = reader_.next()) decoder_->push(*ev);
+  while (auto ev = source_->next()) decoder_->push(*ev);
   decoder_->finish();
   sink_ = nullptr;
 }
@@ -47,6 +50,20 @@ void RecordingPipeline::on_frame(const CameraFrame& frame) {
   if (estimator_->initialized()) times_.track.push_back(t1 - t0);
   if (!r.visual.empty()) times_.update.push_back(thread_cpu_seconds() - t1);
   (*sink_)(r);
+}
+
+estimator::ConfigResult estimator_config_for_source(const std::string& yaml_text,
+                                                    const recording::SourceContents& contents) {
+  estimator::EstimatorConfig defaults;
+  const recording::SourceCalibration& c = contents.calibration;
+  if (c.imu_noise) defaults.imu = *c.imu_noise;
+  if (c.camera_imu) {
+    estimator::CalibrationConfig& cam = defaults.camera.calibration;
+    cam.R_StoI = c.camera_imu->R_ItoC.transpose();
+    cam.p_IinS = c.camera_imu->p_IinC;
+    cam.dt_StoI = c.camera_imu->dt_CtoI;
+  }
+  return estimator::parse_estimator_config(yaml_text, defaults);
 }
 
 }  // namespace licd::pipeline

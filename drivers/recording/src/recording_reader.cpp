@@ -5,6 +5,7 @@
 
 #include <pcap/pcap.h>
 
+#include "licd/drivers/camera/kalibr.hpp"
 #include "licd/drivers/recording/pcap_writers.hpp"
 
 namespace licd::recording {
@@ -143,6 +144,42 @@ RecordingReader::RecordingReader(const std::filesystem::path& dir)
     sources_.push_back(std::move(source));
   }
   for (auto& source : sources_) refill(*source);
+  describe_contents();
+}
+
+void RecordingReader::describe_contents() {
+  contents_.format = "licd-recording";
+  contents_.path = dir_;
+  contents_.imu = manifest_.imu.has_value();
+  if (manifest_.imu) contents_.imu_rate_hz = manifest_.imu->rate_hz;
+  contents_.lidar = manifest_.lidar.has_value();
+  if (manifest_.lidar) {
+    contents_.lidar_data_port = manifest_.lidar->data_port;
+    contents_.lidar_position_port = manifest_.lidar->position_port;
+  }
+  contents_.cameras = manifest_.cameras;
+  contents_.has_arrival_times = true;
+  contents_.manifest = manifest_;
+  // Only the intrinsics: a recording's estimator settings (extrinsics, noise) are the
+  // configuration's, as they were before the camchain was read here.
+  auto& calibration = contents_.calibration;
+  if (manifest_.cameras.empty()) {
+    calibration.camera_error = "the recording has no camera";
+    return;
+  }
+  const CameraStream& cam = manifest_.cameras.front();
+  if (cam.calibration.empty()) {
+    calibration.camera_error = "camera " + cam.name + " has no calibration file";
+    return;
+  }
+  try {
+    for (const auto& c : camera::load_kalibr_camchain(dir_ / cam.calibration)) {
+      if (c.name == cam.name) calibration.camera = c.intrinsics;
+    }
+    if (!calibration.camera) calibration.camera_error = (dir_ / cam.calibration).string() + ": no camera '" + cam.name + "'";
+  } catch (const std::exception& e) {
+    calibration.camera_error = e.what();
+  }
 }
 
 RecordingReader::~RecordingReader() = default;
@@ -235,6 +272,8 @@ std::optional<Event> RecordingReader::next() {
     case Event::LidarUdp: ++stats_.lidar_records; break;
     case Event::ImuSerial: ++stats_.imu_records; break;
     case Event::CameraImage: ++stats_.camera_frames; break;
+    case Event::ImuDecoded: ++stats_.imu_records; break;
+    case Event::LidarSweepDecoded: ++stats_.lidar_records; break;
   }
   refill(*earliest);
   return event;

@@ -73,8 +73,10 @@ struct ConfigResult {
   std::string error;  // names the offending key when !ok
 };
 
-// Parses YAML text; keys absent from the text keep their defaults.
+// Parses YAML text; keys absent from the text keep their defaults: EstimatorConfig{}'s, or
+// those given (a dataset's calibration, which the configuration overrides).
 ConfigResult parse_estimator_config(const std::string& yaml_text);
+ConfigResult parse_estimator_config(const std::string& yaml_text, const EstimatorConfig& defaults);
 
 // Every key with its unit and description, for documentation and `--help`.
 struct ConfigKey {

@@ -13,7 +13,7 @@
 #include "licd/core/estimator/estimator.hpp"
 #include "licd/core/feature_database.hpp"
 #include "licd/core/measurements.hpp"
-#include "licd/drivers/recording/manifest.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 
 namespace licd::vision {
 class KltTracker;
@@ -40,8 +40,9 @@ class CameraFrontEnd {
 
 // The intrinsics of camera `name` in a Kalibr camchain; throws std::runtime_error without it.
 CameraIntrinsics camera_intrinsics(const std::filesystem::path& camchain, const std::string& name);
-// The first camera of a recording (its camchain is named in the manifest); throws without one.
-CameraIntrinsics recording_camera_intrinsics(const recording::Manifest& manifest, const std::filesystem::path& dir);
+// The first camera's intrinsics from a replay source's calibration (a recording's camchain,
+// a dataset's sensor.yaml); throws std::runtime_error saying why the source has none.
+CameraIntrinsics source_camera_intrinsics(const recording::SourceContents& contents);
 // The estimator's pixel noise is set in pixels: it needs the focal length in pixels.
 void set_camera_intrinsics(estimator::EstimatorConfig& config, const CameraIntrinsics& intrinsics);
 

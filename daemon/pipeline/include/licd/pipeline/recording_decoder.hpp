@@ -1,16 +1,15 @@
 #pragma once
-// Recording events (arrival order) -> the measurements the estimator takes: Xsens bytes ->
-// ImuSample, VLP-16 datagrams -> LidarSweep, EuRoC images -> CameraFrame, each handed to its
-// sink at once, in the recording's order. A stream without a sink is skipped. Shared by
-// lic-replay (sinks feed the estimator directly) and licd --replay (sinks push into the
-// daemon's queues).
+// Replay-source events (arrival order) -> the measurements the estimator takes: Xsens bytes ->
+// ImuSample, VLP-16 datagrams -> LidarSweep, images -> CameraFrame; decoded samples and sweeps
+// (datasets, bags) pass through. Each is handed to its sink at once, in the source's order. A
+// stream without a sink is skipped. Shared by lic-replay (sinks feed the estimator directly)
+// and licd --replay (sinks push into the daemon's queues).
 #include <cstdint>
 #include <functional>
 #include <memory>
 
 #include "licd/core/measurements.hpp"
-#include "licd/drivers/recording/manifest.hpp"
-#include "licd/drivers/recording/recording_reader.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 #include "licd/pipeline/imu_input.hpp"
 #include "licd/pipeline/lidar_input.hpp"
 
@@ -24,9 +23,9 @@ struct MeasurementSinks {
 
 class RecordingDecoder {
  public:
-  // Throws std::runtime_error when a sink is given for a stream the recording lacks.
-  RecordingDecoder(const recording::Manifest& manifest, MeasurementSinks sinks);
-  void push(const recording::Event& ev);
+  // Throws std::runtime_error when a sink is given for a stream the source lacks.
+  RecordingDecoder(const recording::SourceContents& contents, MeasurementSinks sinks);
+  void push(recording::Event& ev);  // decoded sweeps are moved to the sink
   void finish();  // end of the recording: the sweep in progress
   const LidarInput* lidar() const { return lidar_.get(); }
 

@@ -1,6 +1,6 @@
 #pragma once
-// The single-threaded, deterministic measurement pipeline of lic-replay: a recording ->
-// RecordingDecoder -> (camera) CameraFrontEnd -> Estimator::feed_imu / feed_lidar /
+// The single-threaded, deterministic measurement pipeline of lic-replay: a replay source (a
+// recording, a dataset; recording::open_replay_source) -> RecordingDecoder -> (camera) CameraFrontEnd -> Estimator::feed_imu / feed_lidar /
 // feed_camera, in the recording's arrival order. Every FeedResult goes to the caller's sink.
 // licd runs the same stages on threads (daemon/app/pipeline.hpp): same decoders, same front
 // end, same feeding order in --fast replay.
@@ -12,7 +12,7 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
-#include "licd/drivers/recording/recording_reader.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 #include "licd/pipeline/camera_front_end.hpp"
 #include "licd/pipeline/recording_decoder.hpp"
 
@@ -29,10 +29,12 @@ class RecordingPipeline {
  public:
   using ResultSink = std::function<void(const estimator::FeedResult&)>;
   using TrackingSink = std::function<void(double t_cam, double tracking_ms)>;  // per tracked frame
-  // config.camera / config.lidar enabled: those streams are used (the recording must have
+  // config.camera / config.lidar enabled: those streams are used (the source must have
   // them; throws std::runtime_error otherwise). Sets the camera's focal length from the
-  // recording's calibration.
-  RecordingPipeline(estimator::EstimatorConfig config, const std::filesystem::path& dir);
+  // source's calibration. Build `config` with estimator_config_for_source() so that the
+  // source's calibration is used where the configuration is silent.
+  RecordingPipeline(estimator::EstimatorConfig config, std::unique_ptr<recording::ReplaySource> source);
+  RecordingPipeline(estimator::EstimatorConfig config, const std::filesystem::path& path);
   ~RecordingPipeline();
 
   void run(const ResultSink& sink);  // the whole recording
@@ -44,12 +46,13 @@ class RecordingPipeline {
   const StageTimes& times() const { return times_; }
   std::uint64_t frames_rejected() const { return camera_ ? camera_->rejected() : 0; }
   const LidarInput* lidar() const { return decoder_->lidar(); }
+  const recording::ReplaySource& source() const { return *source_; }
 
  private:
   void on_frame(const CameraFrame& frame);
 
   estimator::EstimatorConfig config_;
-  recording::RecordingReader reader_;
+  std::unique_ptr<recording::ReplaySource> source_;
   std::unique_ptr<estimator::Estimator> estimator_;
   std::unique_ptr<CameraFrontEnd> camera_;
   std::unique_ptr<RecordingDecoder> decoder_;
@@ -57,5 +60,11 @@ class RecordingPipeline {
   TrackingSink tracking_sink_;
   StageTimes times_;
 };
+
+// The source's calibration (camera-IMU extrinsics, IMU noise densities) as the defaults that
+// the configuration text is parsed onto: keys the text sets override it. A source without
+// calibration (licd recordings: only intrinsics) gives parse_estimator_config(text).
+estimator::ConfigResult estimator_config_for_source(const std::string& yaml_text,
+                                                    const recording::SourceContents& contents);
 
 }  // namespace licd::pipeline

@@ -1,6 +1,7 @@
 #pragma once
-// Replays a recording directory: every stream merged in arrival order. The reader hands back
-// raw bytes; the VLP-16 and Xsens decoders (and their clock translators) do the rest.
+// Replays a licd recording directory: every stream merged in arrival order. The reader hands
+// back raw bytes; the VLP-16 and Xsens decoders (and their clock translators) do the rest.
+// One of the ReplaySource formats (replay_source.hpp).
 #include <cstdint>
 #include <filesystem>
 #include <memory>
@@ -13,36 +14,9 @@
 #include "licd/drivers/camera/euroc.hpp"
 #include "licd/drivers/recording/endpoint.hpp"
 #include "licd/drivers/recording/manifest.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 
 namespace licd::recording {
-
-struct Event {
-  enum Kind : std::uint8_t { LidarUdp, ImuSerial, CameraImage };
-  Kind kind = LidarUdp;
-  std::int64_t arrival_ns = 0;       // host CLOCK_MONOTONIC, as when recorded
-  Endpoint src;                      // LidarUdp: datagram source
-  Endpoint dst;                      // LidarUdp: datagram destination
-  std::uint16_t dst_port = 0;        // LidarUdp: dst.port (2368 data, 8308 position)
-  std::vector<std::uint8_t> bytes;   // LidarUdp: UDP payload; ImuSerial: the serial chunk
-  CameraFrame frame;                 // CameraImage: stamps all equal the EuRoC timestamp
-};
-
-struct ReaderStats {
-  std::uint64_t lidar_records = 0;      // UDP datagrams delivered
-  std::uint64_t imu_records = 0;        // serial chunks delivered
-  std::uint64_t camera_frames = 0;      // images delivered
-  std::uint64_t malformed_records = 0;  // not a valid Ethernet/IPv4/UDP frame: bad lengths,
-                                        // bad IPv4 header checksum, fragments
-  std::uint64_t skipped_records = 0;    // valid frames of other protocols (ARP, TCP, IPv6)
-  std::uint64_t ip_length_mismatch = 0; // IPv4 total length beyond the frame, UDP intact:
-                                        // delivered (VLP-16 position packets do this)
-  std::uint64_t truncated_files = 0;    // a pcap ended inside a record or has a corrupt record
-                                        // header: what preceded it was delivered
-  std::uint64_t unreadable_files = 0;   // missing, not a pcap, or of an unexpected link type
-  std::uint64_t out_of_order = 0;       // records whose time went back within their stream
-  camera::EurocReaderStats camera;      // summed over the cameras
-  std::vector<std::string> errors;      // one readable line per file problem
-};
 
 class PcapStream;  // libpcap reader, hidden
 
@@ -60,30 +34,34 @@ enum class FrameVerdict { Udp, OtherProtocol, Malformed };
 // Exposed for tests and for the pcap readers of other tools.
 FrameVerdict parse_udp_frame(int link_type, std::span<const std::uint8_t> frame, UdpDatagram& out);
 
-class RecordingReader {
+class RecordingReader final : public ReplaySource {
  public:
   // Throws ManifestError if recording.yaml is missing or malformed. Missing or unreadable
   // stream files are counted (stats().unreadable_files) and the other streams still replay.
   explicit RecordingReader(const std::filesystem::path& dir);
-  ~RecordingReader();
+  ~RecordingReader() override;
   RecordingReader(const RecordingReader&) = delete;
   RecordingReader& operator=(const RecordingReader&) = delete;
 
   // The next event in arrival order (ties: lidar, imu, cameras), or nullopt at the end.
-  std::optional<Event> next();
+  std::optional<Event> next() override;
 
   const Manifest& manifest() const { return manifest_; }
-  const ReaderStats& stats() const;
+  const ReaderStats& stats() const override;
+  // Sensors from the manifest; calibration: the first camera's intrinsics from its camchain.
+  const SourceContents& contents() const override { return contents_; }
 
  private:
   struct Source;
   void open_pcap(const std::string& file, Event::Kind kind);
   bool refill(Source& source);
+  void describe_contents();
 
   std::filesystem::path dir_;
   Manifest manifest_;
   std::vector<std::unique_ptr<Source>> sources_;
   mutable ReaderStats stats_;
+  SourceContents contents_;
 };
 
 }  // namespace licd::recording
