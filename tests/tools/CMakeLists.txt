@@ -1,1 +1,2 @@
 licd_add_test(test_trajectory_io SOURCES test_trajectory_io.cpp LIBS licd::toolkit)
+licd_add_test(test_groundtruth_io SOURCES test_groundtruth_io.cpp LIBS licd::toolkit)

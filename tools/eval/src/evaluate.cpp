@@ -2,6 +2,7 @@
 
 #include <filesystem>
 
+#include "licd/tools/groundtruth_io.hpp"
 #include "licd/tools/trajectory_io.hpp"
 
 namespace licd::eval {
@@ -25,7 +26,7 @@ std::vector<StampedPose> read_trajectory(const std::string& what, const std::fil
                                          std::size_t* non_increasing) {
   licd::tools::TrajectoryReadResult read;
   try {
-    read = licd::tools::read_tum(path);
+    read = licd::tools::read_trajectory_file(path);  // TUM or EuRoC CSV
   } catch (const std::exception& e) {
     throw EvalError(e.what());
   }
