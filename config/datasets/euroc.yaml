@@ -7,10 +7,17 @@
 # own mav0/cam0/sensor.yaml and mav0/imu0/sensor.yaml (T_BS). A key set here overrides the
 # dataset (e.g. camera.calibration.R_CtoI). The dataset stamps camera and IMU on one clock.
 imu:
-  # The dataset's imu0/sensor.yaml (ADIS16448 datasheet densities).
-  gyro_noise_density: 1.6968e-04   # rad/s/sqrt(Hz)
+  # White noise: the dataset's imu0/sensor.yaml states the ADIS16448's datasheet densities
+  # (gyro 1.6968e-4 rad/s/sqrt(Hz), accel 2.0e-3 m/s^2/sqrt(Hz)), the IMU on a bench. On the
+  # Firefly the rotors shake it: V1_01's real stream has sample-to-sample noise of
+  # 1.2e-3..3.9e-3 rad/s/sqrt(Hz) and 0.041..0.10 m/s^2/sqrt(Hz) per axis in flight
+  # (0.0012..0.003 and 0.015..0.041 standing with the rotors on), 10-50x the datasheet.
+  # With the datasheet values the filter integrates the vibration as if it were motion
+  # (0.42 m of false motion in 3.7 s standing, tests/replay/test_euroc_real.cpp). These are
+  # the per-axis RMS of the flight figures. Bias random walks: the datasheet's.
+  gyro_noise_density: 2.7e-03      # rad/s/sqrt(Hz)
   gyro_random_walk: 1.9393e-05     # rad/s^2/sqrt(Hz)
-  accel_noise_density: 2.0e-3      # m/s^2/sqrt(Hz)
+  accel_noise_density: 8.0e-2      # m/s^2/sqrt(Hz)
   accel_random_walk: 3.0e-3        # m/s^3/sqrt(Hz)
   max_gap_s: 0.025                 # 200 Hz: four missed samples
 filter:

@@ -5,3 +5,5 @@ if(TARGET lic-replay AND TARGET lic-sim)
                                                           LICD_REPLAY_EXE="$<TARGET_FILE:lic-replay>")
   add_dependencies(test_sim_replay_eval lic-sim lic-replay)
 endif()
+# The real EuRoC V1_01 slice: static initialization, KLT on real images, no false motion.
+licd_add_test(test_euroc_real SOURCES test_euroc_real.cpp LIBS licd::pipeline licd::toolkit)
