@@ -64,12 +64,29 @@ outputs:
       format: json
       multicast_ttl: 1      # 0..255
       multicast_interface: ""   # IPv4 address of the outgoing interface; "" = default route
-  mavlink:                  # MAVLink 2 ODOMETRY (331) for PX4 external vision
-    - host: 127.0.0.1       # required
-      port: 14540
-      system_id: 1          # 1..255
+  # MAVLink companion links (docs/autopilots.md): ODOMETRY (331) out, HEARTBEAT at 1 Hz,
+  # TIMESYNC answered and run, HEARTBEAT / TIMESYNC / STATUSTEXT read on the same socket/port.
+  # Default: UDP discovery on 14540, the port PX4 sends its onboard (companion) link to: PX4
+  # SITL's offboard instance (it listens on 14580 and sends to 14540) and PX4 over Ethernet as
+  # PX4's guide sets it up (MAV_2_REMOTE_PRT = MAV_2_UDP_PRT = 14540). licd answers to the
+  # address the autopilot's HEARTBEAT came from. (14540 as a *destination*, the old default, is
+  # where PX4 sends, not where it listens.) A Pixhawk wired to the companion is usually on
+  # TELEM2 at 921600 baud: the serial entry below (PX4: MAV_1_CONFIG = TELEM 2, MAV_1_MODE =
+  # Onboard, SER_TEL2_BAUD = 921600; ArduPilot: SERIAL2_PROTOCOL = 2, SERIAL2_BAUD = 921).
+  mavlink:
+    - transport: udp        # udp | serial
+      bind_port: 14540      # discovery: listen here, send to whoever sends an autopilot HEARTBEAT
+      bind_address: 0.0.0.0
+      # host: 127.0.0.1     # or a fixed peer (host + port; e.g. PX4 SITL's 14580)
+      # port: 14580
+      system_id: 0          # 0: the autopilot's own (MAVLink's convention for its components)
       component_id: 197     # MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY
-      rate_hz: 50           # 1..400
+      rate_hz: 50           # 1..1000 (30-50 Hz typical; >= the IMU rate sends every pose)
+      messages: odometry    # odometry | vision (VISION_POSITION/SPEED_ESTIMATE) | both
+      signing_key_file: ""  # MAVLink 2 signing: 32 bytes or 64 hex digits, mode 0600; "" = off
+      signing_credential: ""  # or a systemd credential (LoadCredential=NAME:PATH in the unit)
+      signing_link_id: 0
+    # - {transport: serial, device: /dev/ttyTHS1, baud: 921600, flow_control: true}  # TELEM2
   can: []                   # e.g. [{interface: can0, fd: false, cycle_ms: 20}]; frames: config/licd.dbc
 
 realtime:                   # needs CAP_SYS_NICE + CAP_IPC_LOCK: systemd/licd-realtime.conf

@@ -16,13 +16,18 @@ add_library(licd_outputs STATIC
   src/pose_stream_checker.cpp
   src/udp_sender.cpp
   src/mavlink_odometry.cpp
+  src/mavlink_wire.cpp
+  src/mavlink_messages.cpp
+  src/mavlink_timesync.cpp
   src/euler.cpp
   src/can_encoder.cpp
   src/socketcan_writer.cpp
 )
 add_library(licd::outputs ALIAS licd_outputs)
 target_include_directories(licd_outputs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(licd_outputs PUBLIC licd::core Boost::boost Threads::Threads)
+# libcrypto: SHA-256 for MAVLink 2 message signing.
+pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
+target_link_libraries(licd_outputs PUBLIC licd::core Boost::boost Threads::Threads PRIVATE PkgConfig::LIBCRYPTO)
 licd_set_warnings(licd_outputs)
 
 # licd_daemon_support: configuration, queues, logging, systemd, status, real time.
@@ -33,11 +38,13 @@ add_library(licd_daemon_support STATIC
   src/status_board.cpp
   src/realtime.cpp
   src/pose_outputs.cpp
+  src/mavlink_link.cpp
+  src/mavlink_companion.cpp
 )
 add_library(licd::daemon_support ALIAS licd_daemon_support)
 target_include_directories(licd_daemon_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(licd_daemon_support PUBLIC licd::core licd::outputs yaml-cpp Boost::boost Threads::Threads
-                                          PRIVATE PkgConfig::SYSTEMD)
+                                          PRIVATE PkgConfig::SYSTEMD licd::xsens)
 licd_set_warnings(licd_daemon_support)
 
 # lic-subscribe: prints and checks a pose stream.

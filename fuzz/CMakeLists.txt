@@ -21,5 +21,6 @@ licd_add_fuzzer(fuzz_xbus_mtdata2 SOURCES fuzz_xbus_mtdata2.cpp LIBS licd::xsens
 licd_add_fuzzer(fuzz_eval_parsers SOURCES ${PROJECT_SOURCE_DIR}/tools/eval/fuzz/fuzz_eval_parsers.cpp LIBS licd::eval)
 licd_add_fuzzer(fuzz_sim_world SOURCES ${PROJECT_SOURCE_DIR}/tools/sim/fuzz/fuzz_sim_world.cpp LIBS licd::sim)
 licd_add_fuzzer(fuzz_pose_datagram SOURCES fuzz_pose_datagram.cpp LIBS licd::outputs)
+licd_add_fuzzer(fuzz_mavlink SOURCES fuzz_mavlink.cpp LIBS licd::outputs)
 licd_add_fuzzer(fuzz_recording SOURCES fuzz_recording.cpp LIBS licd::recording)
 licd_add_fuzzer(fuzz_lidar_frontend SOURCES ${PROJECT_SOURCE_DIR}/tests/lidar/fuzz/fuzz_lidar_frontend.cpp LIBS licd::core)

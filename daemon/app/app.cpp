@@ -41,7 +41,7 @@ bool termination_requested(const sigset_t& set) {
 
 DaemonConfig prepare_config(const AppOptions& o) {
   DaemonConfig c = load_licd_config(o.config_file);
-  add_command_line_outputs(c, o.udp_out, o.mavlink_out, o.can_out);
+  add_command_line_outputs(c, o.udp_out, o.mavlink_out, o.can_out, o.mavlink_serial);
   if (!o.status_socket.empty()) c.status_socket = o.status_socket;
   return c;
 }

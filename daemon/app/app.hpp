@@ -13,7 +13,7 @@ struct AppOptions {
   double speed = 1.0;         // --speed X; 0 with --fast
   int loops = 1;              // --loop N: replay the recording N times (benchmarks)
   std::string record_dir;     // --record DIR
-  std::vector<std::string> udp_out, mavlink_out, can_out;
+  std::vector<std::string> udp_out, mavlink_out, can_out, mavlink_serial;
   std::string status_socket;  // --status-socket PATH: overrides status.socket
   std::string trajectory_out; // --trajectory-out FILE: TUM lines of the filter updates
 };

@@ -1,5 +1,6 @@
 // licd: the real-time LiDAR-inertial-camera odometry daemon (docs/daemon.md).
-//   licd --config FILE [--udp-out H:P] [--mavlink-out H:P] [--can-out IFACE] [--record DIR]
+//   licd --config FILE [--udp-out H:P] [--mavlink-out H:P] [--mavlink-serial DEV[:BAUD]] [--can-out IFACE]
+//        [--record DIR]
 //   licd --config FILE --replay DIR [--speed X | --fast] [--loop N]
 //   licd status [--socket PATH]
 #include <CLI/CLI.hpp>
@@ -22,7 +23,9 @@ int main(int argc, char** argv) {
   auto* record = app.add_option("--record", o.record_dir, "record the raw sensor streams to DIR")->excludes(replay);
   (void)record;
   app.add_option("--udp-out", o.udp_out, "pose datagrams to HOST:PORT (repeatable)");
-  app.add_option("--mavlink-out", o.mavlink_out, "MAVLink ODOMETRY to HOST:PORT (repeatable)");
+  app.add_option("--mavlink-out", o.mavlink_out, "MAVLink companion link over UDP to HOST:PORT (repeatable)");
+  app.add_option("--mavlink-serial", o.mavlink_serial,
+                 "MAVLink companion link on a serial port DEVICE[:BAUD] (default 921600; repeatable)");
   app.add_option("--can-out", o.can_out, "CAN frames on IFACE (repeatable)");
   app.add_option("--status-socket", o.status_socket, "override status.socket");
   app.add_option("--trajectory-out", o.trajectory_out, "TUM file of the filter updates");

@@ -92,6 +92,49 @@ void read_noise(MapReader m, NoiseConfig& n) {
   n.sigma_pixel = m.child("camera").number("sigma_pixel", 1e-3, 100, n.sigma_pixel);
 }
 
+bool is_serial_baud(std::int64_t baud) {
+  for (std::int64_t b : {9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000,
+                         1500000, 2000000, 3000000})
+    if (b == baud) return true;
+  return false;
+}
+
+MavlinkOutputConfig read_mavlink(MapReader& o) {
+  MavlinkOutputConfig v;
+  v.transport = o.choice("transport", {"udp", "serial"}, "udp") == "serial" ? MavlinkTransport::kSerial
+                                                                           : MavlinkTransport::kUdp;
+  if (v.transport == MavlinkTransport::kUdp) {
+    v.host = o.string("host", "");
+    v.port = o.has("port") ? port(o, "port", std::nullopt) : 0;
+    v.bind_address = address(o, "bind_address", v.bind_address);
+    v.bind_port = o.has("bind_port") ? port(o, "bind_port", std::nullopt) : 0;
+    if (!v.host.empty() && v.port == 0) o.error("port", "required with host");
+    if (v.host.empty() && v.port != 0) o.error("host", "required with port");
+    if (v.host.empty() && v.bind_port == 0) {
+      o.error("bind_port", "required without host (discovery: licd listens there for an autopilot's HEARTBEAT)");
+    }
+  } else {
+    v.device = o.string("device", std::nullopt);
+    v.baud = static_cast<int>(o.integer("baud", 1200, 4'000'000, v.baud));
+    if (!is_serial_baud(v.baud)) o.error("baud", "not a standard serial rate: " + std::to_string(v.baud));
+    v.flow_control = o.boolean("flow_control", v.flow_control);
+  }
+  v.system_id = static_cast<std::uint8_t>(o.integer("system_id", 0, 255, v.system_id));
+  v.component_id = static_cast<std::uint8_t>(o.integer("component_id", 1, 255, v.component_id));
+  v.rate_hz = o.number("rate_hz", 1, 1000, v.rate_hz);
+  const std::string messages = o.choice("messages", {"odometry", "vision", "both"}, "odometry");
+  v.messages = messages == "vision" ? MavlinkMessages::kVisionEstimates
+               : messages == "both" ? MavlinkMessages::kBoth
+                                    : MavlinkMessages::kOdometry;
+  v.signing_key_file = o.string("signing_key_file", "");
+  v.signing_credential = o.string("signing_credential", "");
+  if (!v.signing_key_file.empty() && !v.signing_credential.empty()) {
+    o.error("signing_credential", "give signing_key_file or signing_credential, not both");
+  }
+  v.signing_link_id = static_cast<std::uint8_t>(o.integer("signing_link_id", 0, 255, 0));
+  return v;
+}
+
 void read_outputs(MapReader m, DaemonConfig& c) {
   m.for_each("udp", [&](MapReader& o) {
     UdpOutputConfig u;
@@ -102,15 +145,7 @@ void read_outputs(MapReader m, DaemonConfig& c) {
     u.multicast_interface = address(o, "multicast_interface", "");
     c.udp.push_back(u);
   });
-  m.for_each("mavlink", [&](MapReader& o) {
-    MavlinkOutputConfig v;
-    v.host = o.string("host", std::nullopt);
-    v.port = port(o, "port", v.port);
-    v.system_id = static_cast<std::uint8_t>(o.integer("system_id", 1, 255, v.system_id));
-    v.component_id = static_cast<std::uint8_t>(o.integer("component_id", 1, 255, v.component_id));
-    v.rate_hz = o.number("rate_hz", 1, 400, v.rate_hz);
-    c.mavlink.push_back(v);
-  });
+  m.for_each("mavlink", [&](MapReader& o) { c.mavlink.push_back(read_mavlink(o)); });
   m.for_each("can", [&](MapReader& o) {
     CanOutputConfig v;
     v.interface = o.string("interface", std::nullopt);
@@ -217,7 +252,8 @@ std::optional<HostPort> parse_host_port(const std::string& text) {
 
 void add_command_line_outputs(DaemonConfig& config, const std::vector<std::string>& udp_out,
                               const std::vector<std::string>& mavlink_out,
-                              const std::vector<std::string>& can_out) {
+                              const std::vector<std::string>& can_out,
+                              const std::vector<std::string>& mavlink_serial) {
   config::Issues issues;
   auto endpoint = [&](const std::string& option, const std::string& value) {
     const auto hp = parse_host_port(value);
@@ -236,6 +272,23 @@ void add_command_line_outputs(DaemonConfig& config, const std::vector<std::strin
     MavlinkOutputConfig m;
     m.host = hp.host;
     m.port = hp.port;
+    config.mavlink.push_back(m);
+  }
+  for (const std::string& v : mavlink_serial) {
+    MavlinkOutputConfig m;
+    m.transport = MavlinkTransport::kSerial;
+    const std::size_t colon = v.rfind(':');
+    m.device = v.substr(0, colon);
+    if (colon != std::string::npos) {
+      const std::string baud = v.substr(colon + 1);
+      int value = 0;
+      const auto [ptr, ec] = std::from_chars(baud.data(), baud.data() + baud.size(), value);
+      if (ec != std::errc() || ptr != baud.data() + baud.size() || !is_serial_baud(value)) {
+        issues.push_back({"--mavlink-serial", "expected DEVICE[:BAUD] with a standard baud rate, got \"" + v + "\""});
+      }
+      m.baud = value;
+    }
+    if (m.device.empty()) issues.push_back({"--mavlink-serial", "expected DEVICE[:BAUD], got \"" + v + "\""});
     config.mavlink.push_back(m);
   }
   for (const std::string& v : can_out) {

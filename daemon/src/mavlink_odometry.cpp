@@ -107,40 +107,53 @@ std::array<std::uint8_t, kMavlinkOdometryPayload> encode_odometry_payload(const 
   return out;
 }
 
-std::uint16_t mavlink_crc(std::span<const std::uint8_t> bytes, std::uint16_t crc) {
-  for (std::uint8_t b : bytes) {
-    std::uint8_t tmp = static_cast<std::uint8_t>(b ^ (crc & 0xFF));
-    tmp = static_cast<std::uint8_t>(tmp ^ (tmp << 4));
-    crc = static_cast<std::uint16_t>((crc >> 8) ^ (tmp << 8) ^ (tmp << 3) ^ (tmp >> 4));
+MavlinkVisionPosition vision_position_from_pose(const PoseRecord& pose) {
+  const MavlinkOdometry o = odometry_from_pose(pose);
+  const Eigen::Matrix3d R_ItoG = q_ItoG(pose).normalized().toRotationMatrix();
+  const Eigen::Vector3d rpy = euler_zyx(kFluToFrd * R_ItoG * kFluToFrd);
+  MavlinkVisionPosition m;
+  m.usec = o.time_usec;
+  m.x = o.x;
+  m.y = o.y;
+  m.z = o.z;
+  m.roll = static_cast<float>(rpy.x());
+  m.pitch = static_cast<float>(rpy.y());
+  m.yaw = static_cast<float>(rpy.z());
+  m.covariance = o.pose_covariance;
+  m.reset_counter = o.reset_counter;
+  return m;
+}
+
+MavlinkVisionSpeed vision_speed_from_pose(const PoseRecord& pose) {
+  MavlinkVisionSpeed m;
+  m.usec = static_cast<std::uint64_t>(std::max<std::int64_t>(pose.monotonic_ns, 0) / 1000);
+  const Eigen::Vector3d v_W = kFluToFrd * v_IinG(pose);
+  m.x = static_cast<float>(v_W.x());
+  m.y = static_cast<float>(v_W.y());
+  m.z = static_cast<float>(v_W.z());
+  m.covariance.fill(kNaN);
+  if (has_velocity_covariance(pose) && velocity_covariance(pose).allFinite()) {
+    const Eigen::Matrix3d C = kFluToFrd * velocity_covariance(pose) * kFluToFrd;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m.covariance[static_cast<std::size_t>(3 * r + c)] = static_cast<float>(C(r, c));
   }
-  return crc;
+  m.reset_counter = pose.reset_counter;
+  return m;
 }
 
-std::vector<std::uint8_t> MavlinkFramer::frame(std::uint32_t message_id, std::uint8_t crc_extra,
-                                               std::span<const std::uint8_t> payload) {
-  std::size_t length = payload.size();
-  while (length > 1 && payload[length - 1] == 0) --length;
-  std::vector<std::uint8_t> out;
-  out.reserve(12 + length);
-  out.push_back(kMavlinkV2Magic);
-  out.push_back(static_cast<std::uint8_t>(length));
-  out.push_back(0);  // incompat_flags: unsigned
-  out.push_back(0);  // compat_flags
-  out.push_back(sequence_++);
-  out.push_back(system_id_);
-  out.push_back(component_id_);
-  for (int i = 0; i < 3; ++i) out.push_back(static_cast<std::uint8_t>(message_id >> (8 * i)));
-  out.insert(out.end(), payload.begin(), payload.begin() + static_cast<std::ptrdiff_t>(length));
-  std::uint16_t crc = mavlink_crc(std::span(out).subspan(1));
-  crc = mavlink_crc(std::span(&crc_extra, 1), crc);
-  out.push_back(static_cast<std::uint8_t>(crc & 0xFF));
-  out.push_back(static_cast<std::uint8_t>(crc >> 8));
-  return out;
-}
-
-std::vector<std::uint8_t> MavlinkFramer::odometry(const PoseRecord& pose) {
+std::vector<std::uint8_t> frame_odometry(MavlinkFramer& framer, const PoseRecord& pose) {
   const auto payload = encode_odometry_payload(odometry_from_pose(pose));
-  return frame(kMavlinkOdometryId, kMavlinkOdometryCrcExtra, payload);
+  return framer.frame(kMavlinkOdometryId, kMavlinkOdometryCrcExtra, payload);
+}
+
+std::vector<std::uint8_t> frame_vision_position(MavlinkFramer& framer, const PoseRecord& pose) {
+  return framer.frame(*find_mavlink_message(kMavlinkVisionPositionEstimateId),
+                      encode_vision_position(vision_position_from_pose(pose)));
+}
+
+std::vector<std::uint8_t> frame_vision_speed(MavlinkFramer& framer, const PoseRecord& pose) {
+  return framer.frame(*find_mavlink_message(kMavlinkVisionSpeedEstimateId),
+                      encode_vision_speed(vision_speed_from_pose(pose)));
 }
 
 }  // namespace licd::daemon

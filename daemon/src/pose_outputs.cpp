@@ -6,6 +6,7 @@
 
 #include "licd/daemon/can_encoder.hpp"
 #include "licd/daemon/log.hpp"
+#include "licd/daemon/mavlink_companion.hpp"
 #include "licd/daemon/pose_datagram.hpp"
 #include "licd/daemon/realtime.hpp"
 #include "licd/daemon/socketcan_writer.hpp"
@@ -25,8 +26,6 @@ UdpDestination destination(const std::string& host, std::uint16_t port, int ttl,
   return d;
 }
 
-std::int64_t period_ns(double rate_hz) { return static_cast<std::int64_t>(1e9 / rate_hz); }
-
 }  // namespace
 
 struct PoseOutputs::Udp {
@@ -36,11 +35,7 @@ struct PoseOutputs::Udp {
 };
 
 struct PoseOutputs::Mavlink {
-  UdpSender sender;
-  MavlinkFramer framer;
-  std::int64_t period_ns;
-  std::int64_t last_sent_ns = INT64_MIN;
-  std::atomic<std::uint64_t> frames{0};
+  MavlinkCompanion companion;
 };
 
 struct PoseOutputs::Can {
@@ -60,9 +55,7 @@ PoseOutputs::PoseOutputs(const DaemonConfig& config) {
         new Udp{u.format, UdpSender({destination(u.host, u.port, u.multicast_ttl, u.multicast_interface)}), {}}));
   }
   for (const MavlinkOutputConfig& m : config.mavlink) {
-    mavlink_.push_back(std::unique_ptr<Mavlink>(new Mavlink{UdpSender({destination(m.host, m.port, 1, "")}),
-                                                            MavlinkFramer(m.system_id, m.component_id),
-                                                            period_ns(m.rate_hz)}));
+    mavlink_.push_back(std::unique_ptr<Mavlink>(new Mavlink{{m, load_mavlink_signing_key(m)}}));
   }
   for (const CanOutputConfig& c : config.can) {
     auto can = std::make_unique<Can>();
@@ -85,13 +78,7 @@ void PoseOutputs::publish(const PoseRecord& pose, std::int64_t now_ns) {
       u->sender.send(u->buffer);
     }
   }
-  for (auto& m : mavlink_) {
-    // A small tolerance so that 400 Hz poses and a 50 Hz rate give exactly every 8th pose.
-    if (m->last_sent_ns != INT64_MIN && now_ns - m->last_sent_ns < m->period_ns - m->period_ns / 20) continue;
-    m->last_sent_ns = now_ns;
-    m->sender.send(m->framer.odometry(pose));
-    m->frames.fetch_add(1, std::memory_order_relaxed);
-  }
+  for (auto& m : mavlink_) m->companion.send_pose(pose, now_ns);
 }
 
 std::int64_t PoseOutputs::can_cycle(const std::optional<PoseRecord>& pose, std::int64_t now_ns) {
@@ -140,11 +127,7 @@ void PoseOutputs::register_status(StatusBoard& board) {
     board.add_number(group, "errors", [sender] { return static_cast<double>(sender->counters()[0].errors); });
   }
   for (std::size_t i = 0; i < mavlink_.size(); ++i) {
-    const std::string group = "outputs.mavlink[" + std::to_string(i) + "]";
-    Mavlink* m = mavlink_[i].get();
-    board.add_counter(group, "frames", &m->frames);
-    board.add_number(group, "dropped", [m] { return static_cast<double>(m->sender.counters()[0].dropped); });
-    board.add_number(group, "errors", [m] { return static_cast<double>(m->sender.counters()[0].errors); });
+    mavlink_[i]->companion.register_status(board, "outputs.mavlink[" + std::to_string(i) + "]");
   }
   for (std::size_t i = 0; i < can_.size(); ++i) {
     const std::string group = "outputs.can[" + std::to_string(i) + "]";

@@ -1,10 +1,11 @@
 # tests/daemon: outputs, configuration and the daemon's support pieces.
 licd_add_test(test_daemon_outputs
   SOURCES test_pose_datagram.cpp test_udp_sender.cpp test_mavlink_odometry.cpp test_can_encoder.cpp
+          test_mavlink_wire.cpp test_mavlink_timesync.cpp
   LIBS licd::outputs)
 licd_add_test(test_daemon_support
   SOURCES test_daemon_config.cpp test_sensor_queue.cpp test_daemon_runtime.cpp test_pose_outputs.cpp
-          test_sensor_health.cpp
+          test_sensor_health.cpp test_mavlink_companion.cpp
   LIBS licd::daemon_support licd::outputs)
 # Boost.Asio 1.74 trips g++ 12's -Wnull-dereference (see daemon/CMakeLists.txt).
 set_source_files_properties(test_udp_sender.cpp output_fixture.cpp test_pose_outputs.cpp
@@ -84,3 +85,11 @@ endif()
 
 # SocketCAN in a user-mode Linux guest: licd's CAN output on vcan0, decoded by canmatrix.
 add_subdirectory(can_vm)
+
+# MAVLink companion end to end (issue 16): licd --replay with its MAVLink link to a node-mavlink
+# test autopilot (tests/daemon/js/mavlink_autopilot.js) over UDP and over a socat pty pair.
+# ~15 s per transport (the offset goal is read 10 s after the link starts).
+licd_add_test(test_licd_mavlink SOURCES test_licd_mavlink.cpp
+  LIBS licd::daemon_support licd::outputs licd::recording licd::xsens)
+target_compile_definitions(test_licd_mavlink PRIVATE LICD_EXE="$<TARGET_FILE:licd>")
+add_dependencies(test_licd_mavlink licd)

@@ -76,7 +76,7 @@ int mavlink() {
   for (const PoseRecord& r : poses()) {
     const MavlinkOdometry m = odometry_from_pose(r);
     const std::uint8_t seq = framer.next_sequence();
-    const auto bytes = framer.odometry(r);
+    const auto bytes = frame_odometry(framer, r);
     std::printf(
         "{\"hex\":\"%s\",\"sysid\":42,\"compid\":197,\"seq\":%u,\"expected\":{\"time_usec\":\"%llu\","
         "\"x\":%s,\"y\":%s,\"z\":%s,\"q\":%s,\"vx\":%s,\"vy\":%s,\"vz\":%s,\"rollspeed\":%s,"

@@ -19,6 +19,12 @@ std::vector<std::string> errors_of(const std::string& yaml_text) {
   return {};
 }
 
+bool has_prefix(const std::vector<std::string>& errors, const std::string& text) {
+  for (const auto& e : errors)
+    if (e.rfind(text, 0) == 0) return true;
+  return false;
+}
+
 bool contains(const std::vector<std::string>& errors, const std::string& text) {
   for (const auto& e : errors)
     if (e == text) return true;
@@ -96,17 +102,67 @@ outputs:
 TEST(DaemonConfig, OutOfRangeValuesAreErrors) {
   const auto errors = errors_of(R"(
 sensors: {imu: {rate_hz: 0}, lidar: {data_port: 70000}}
-outputs: {mavlink: [{host: x, system_id: 0}], can: [{interface: can0, cycle_ms: 5000}]}
+outputs: {mavlink: [{host: x, port: 14580, system_id: 256}], can: [{interface: can0, cycle_ms: 5000}]}
 noise: {imu: {sigma_a: -1}}
 realtime: {imu: {priority: 120}}
 )");
   EXPECT_TRUE(contains(errors, "sensors.imu.rate_hz: expected number in [1, 2000], got \"0\"")) << dump(errors);
   EXPECT_TRUE(contains(errors, "sensors.lidar.data_port: expected integer in 1..65535, got \"70000\""));
-  EXPECT_TRUE(contains(errors, "outputs.mavlink[0].system_id: expected integer in 1..255, got \"0\""));
+  EXPECT_TRUE(contains(errors, "outputs.mavlink[0].system_id: expected integer in 0..255, got \"256\""));
   EXPECT_TRUE(contains(errors, "outputs.can[0].cycle_ms: expected integer in 1..1000, got \"5000\""));
   EXPECT_TRUE(contains(errors, "noise.imu.sigma_a: expected number in [1e-09, 10], got \"-1\""));
   EXPECT_TRUE(contains(errors, "realtime.imu.priority: expected integer in 0..99, got \"120\""));
   EXPECT_EQ(errors.size(), 6u) << dump(errors);
+}
+
+TEST(DaemonConfig, MavlinkLinksUdpPeerDiscoveryAndSerial) {
+  const DaemonConfig c = parse_daemon_config(YAML::Load(R"(
+outputs:
+  mavlink:
+    - {host: 127.0.0.1, port: 14580}
+    - {bind_port: 14540, messages: both, rate_hz: 30}
+    - {transport: serial, device: /dev/ttyTHS1, baud: 921600, flow_control: true, system_id: 1}
+)"));
+  ASSERT_EQ(c.mavlink.size(), 3u);
+  EXPECT_EQ(c.mavlink[0].transport, MavlinkTransport::kUdp);
+  EXPECT_EQ(c.mavlink[0].port, 14580);
+  EXPECT_EQ(c.mavlink[0].bind_port, 0);
+  EXPECT_EQ(c.mavlink[0].system_id, 0);  // follow the autopilot
+  EXPECT_TRUE(c.mavlink[1].host.empty());
+  EXPECT_EQ(c.mavlink[1].bind_port, 14540);
+  EXPECT_EQ(c.mavlink[1].messages, MavlinkMessages::kBoth);
+  EXPECT_EQ(c.mavlink[2].transport, MavlinkTransport::kSerial);
+  EXPECT_EQ(c.mavlink[2].device, "/dev/ttyTHS1");
+  EXPECT_TRUE(c.mavlink[2].flow_control);
+  EXPECT_EQ(c.mavlink[2].system_id, 1);
+
+  const auto errors = errors_of(R"(
+outputs:
+  mavlink:
+    - {host: 127.0.0.1}
+    - {}
+    - {transport: serial, baud: 12345}
+    - {transport: udp, bind_port: 14540, device: /dev/ttyS0}
+    - {bind_port: 14540, signing_key_file: /k, signing_credential: k}
+)");
+  EXPECT_TRUE(has_prefix(errors, "outputs.mavlink[0].port: required with host")) << dump(errors);
+  EXPECT_TRUE(has_prefix(errors, "outputs.mavlink[1].bind_port: required without host")) << dump(errors);
+  EXPECT_TRUE(has_prefix(errors, "outputs.mavlink[2].device")) << dump(errors);
+  EXPECT_TRUE(has_prefix(errors, "outputs.mavlink[2].baud: not a standard serial rate: 12345")) << dump(errors);
+  EXPECT_TRUE(has_prefix(errors, "outputs.mavlink[3].device")) << dump(errors);  // unknown for UDP
+  EXPECT_TRUE(has_prefix(errors, "outputs.mavlink[4].signing_credential: give signing_key_file or")) << dump(errors);
+}
+
+TEST(DaemonConfig, MavlinkSerialOnTheCommandLine) {
+  DaemonConfig c;
+  add_command_line_outputs(c, {}, {"127.0.0.1:14580"}, {}, {"/dev/ttyACM0", "/dev/ttyS1:57600"});
+  ASSERT_EQ(c.mavlink.size(), 3u);
+  EXPECT_EQ(c.mavlink[0].transport, MavlinkTransport::kUdp);
+  EXPECT_EQ(c.mavlink[1].device, "/dev/ttyACM0");
+  EXPECT_EQ(c.mavlink[1].baud, 921600);
+  EXPECT_EQ(c.mavlink[2].device, "/dev/ttyS1");
+  EXPECT_EQ(c.mavlink[2].baud, 57600);
+  EXPECT_THROW(add_command_line_outputs(c, {}, {}, {}, {"/dev/ttyS1:1234"}), config::ConfigError);
 }
 
 TEST(DaemonConfig, UnknownKeysAreErrorsAtEveryLevel) {

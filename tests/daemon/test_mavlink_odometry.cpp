@@ -122,8 +122,8 @@ TEST(MavlinkOdometry, QualityAndResetCounterFollowTheStatus) {
 TEST(MavlinkFramer, FramesAVersion2PacketWithSequenceAndIds) {
   MavlinkFramer framer(7, 197);
   const PoseRecord r = test::sample_pose();
-  const auto a = framer.odometry(r);
-  const auto b = framer.odometry(r);
+  const auto a = frame_odometry(framer, r);
+  const auto b = frame_odometry(framer, r);
   ASSERT_EQ(a.size(), 10u + kMavlinkOdometryPayload + 2u);  // quality 100: nothing truncated
   EXPECT_EQ(a[0], 0xFD);
   EXPECT_EQ(a[1], kMavlinkOdometryPayload);
@@ -142,7 +142,7 @@ TEST(MavlinkFramer, TruncatesTrailingZeroBytes) {
   MavlinkFramer framer(1, 1);
   PoseRecord r = test::sample_pose();
   r.status = TrackingStatus::kInitializing;  // quality 0 is the last payload byte
-  const auto bytes = framer.odometry(r);
+  const auto bytes = frame_odometry(framer, r);
   EXPECT_EQ(bytes[1], kMavlinkOdometryPayload - 1);
   EXPECT_EQ(bytes.size(), 10u + kMavlinkOdometryPayload - 1 + 2u);
   const std::uint8_t zero[4] = {0, 0, 0, 0};

@@ -72,8 +72,14 @@ TEST(PoseOutputs, UdpEveryPoseMavlinkAtItsRate) {
   EXPECT_EQ(decode_pose_datagram(b[39]).record->sequence, 39u);
   ASSERT_EQ(j.size(), 40u);
   EXPECT_EQ(j[0].front(), '{');
-  EXPECT_EQ(m.size(), 5u);  // t = 0, 20, 40, 60, 80 ms
-  for (const auto& frame : m) EXPECT_EQ(frame[7] | (frame[8] << 8) | (frame[9] << 16), 331);
+  // The link's HEARTBEATs (1 Hz, the first at once) come with the ODOMETRY frames.
+  std::size_t odometry = 0;
+  for (const auto& frame : m) {
+    const int id = frame[7] | (frame[8] << 8) | (frame[9] << 16);
+    EXPECT_TRUE(id == 331 || id == 0) << id;
+    odometry += id == 331;
+  }
+  EXPECT_EQ(odometry, 5u);  // t = 0, 20, 40, 60, 80 ms
   StatusBoard board;
   outputs.register_status(board);
   const std::string json_status = board.to_json();

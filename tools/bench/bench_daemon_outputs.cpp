@@ -58,7 +58,7 @@ BENCHMARK(BM_PoseJsonEncode);
 void BM_MavlinkOdometryFrame(benchmark::State& state) {
   const PoseRecord r = pose();
   MavlinkFramer framer(1, 197);
-  for (auto _ : state) benchmark::DoNotOptimize(framer.odometry(r));
+  for (auto _ : state) benchmark::DoNotOptimize(frame_odometry(framer, r));
 }
 BENCHMARK(BM_MavlinkOdometryFrame);
 

@@ -1,5 +1,6 @@
 #include "licd/drivers/xsens/serial_source.hpp"
 
+#include <fcntl.h>
 #include <linux/serial.h>
 #include <poll.h>
 #include <sys/ioctl.h>
@@ -73,7 +74,9 @@ bool SerialPort::configure() {
   if (!ec) port.set_option(serial_port_base::character_size(8), ec);
   if (!ec) port.set_option(serial_port_base::parity(serial_port_base::parity::none), ec);
   if (!ec) port.set_option(serial_port_base::stop_bits(serial_port_base::stop_bits::one), ec);
-  if (!ec) port.set_option(serial_port_base::flow_control(serial_port_base::flow_control::none), ec);
+  if (!ec) port.set_option(serial_port_base::flow_control(options_.rtscts ? serial_port_base::flow_control::hardware
+                                                                         : serial_port_base::flow_control::none),
+                           ec);
   if (ec) {
     error_ = options_.device + ": cannot set line options: " + ec.message();
     return false;
@@ -91,6 +94,7 @@ bool SerialPort::configure() {
   cfsetispeed(&tio, ispeed);
   cfsetospeed(&tio, ospeed);
   tio.c_cflag |= CLOCAL | CREAD;
+  if (options_.rtscts) tio.c_cflag |= CRTSCTS;
   tio.c_cc[VMIN] = 0;
   tio.c_cc[VTIME] = 0;
   if (tcsetattr(fd, TCSANOW, &tio) != 0) {
@@ -120,6 +124,20 @@ bool SerialPort::write_all(std::span<const std::uint8_t> bytes) {
   boost::asio::write(impl_->port, boost::asio::buffer(bytes.data(), bytes.size()), ec);
   if (ec) error_ = options_.device + ": write: " + ec.message();
   return !ec;
+}
+
+std::optional<std::size_t> SerialPort::try_write(std::span<const std::uint8_t> bytes) {
+  if (!is_open()) return std::nullopt;
+  // O_NONBLOCK from the first try_write on: read_some polls anyway, and Asio's write_all waits
+  // for POLLOUT itself when a write would block.
+  const int fd = impl_->port.native_handle();
+  const int flags = ::fcntl(fd, F_GETFL);
+  if (flags >= 0 && (flags & O_NONBLOCK) == 0) ::fcntl(fd, F_SETFL, flags | O_NONBLOCK);
+  const ssize_t n = ::write(fd, bytes.data(), bytes.size());
+  if (n >= 0) return static_cast<std::size_t>(n);
+  if (errno == EAGAIN || errno == EINTR) return 0;
+  error_ = options_.device + ": write: " + std::strerror(errno);
+  return std::nullopt;
 }
 
 std::optional<std::size_t> SerialPort::read_some(std::span<std::uint8_t> buffer,

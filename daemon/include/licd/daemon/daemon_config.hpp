@@ -76,12 +76,33 @@ struct UdpOutputConfig {
   std::string multicast_interface;
 };
 
+// A MAVLink companion link (docs/autopilots.md): ODOMETRY (and optionally the VISION_*
+// estimates) out; HEARTBEAT at 1 Hz; TIMESYNC answered and run; HEARTBEAT / TIMESYNC /
+// STATUSTEXT read from the same socket or port.
+enum class MavlinkTransport { kUdp, kSerial };
+enum class MavlinkMessages { kOdometry, kVisionEstimates, kBoth };
+
 struct MavlinkOutputConfig {
+  MavlinkTransport transport = MavlinkTransport::kUdp;
+  // UDP: a fixed peer (host + port), or discovery (host empty): bind bind_port and send to
+  // whoever sends an autopilot HEARTBEAT. Datagrams are received on the socket they are sent from.
   std::string host;
-  std::uint16_t port = 14540;
-  std::uint8_t system_id = 1;
+  std::uint16_t port = 0;
+  std::string bind_address = "0.0.0.0";
+  std::uint16_t bind_port = 0;  // 0: any (only with a fixed peer)
+  // Serial (e.g. the autopilot's TELEM2).
+  std::string device;
+  int baud = 921600;
+  bool flow_control = false;  // RTS/CTS
+  std::uint8_t system_id = 0;  // 0: the autopilot's (1 until one is heard)
   std::uint8_t component_id = 197;  // MAV_COMP_ID_VISUAL_INERTIAL_ODOMETRY
   double rate_hz = 50;
+  MavlinkMessages messages = MavlinkMessages::kOdometry;
+  // MAVLink 2 signing: a key file (32 bytes or 64 hex digits, mode 0600) or a systemd
+  // credential's name (LoadCredential=, read from $CREDENTIALS_DIRECTORY). Both empty: unsigned.
+  std::string signing_key_file;
+  std::string signing_credential;
+  std::uint8_t signing_link_id = 0;
 };
 
 struct CanOutputConfig {
@@ -135,10 +156,12 @@ struct HostPort {
 std::optional<HostPort> parse_host_port(const std::string& text);
 
 // Outputs named on the command line (--udp-out HOST:PORT, --mavlink-out HOST:PORT,
-// --can-out IFACE; each repeatable), appended to the configured ones with default settings.
+// --mavlink-serial DEVICE[:BAUD], --can-out IFACE; each repeatable), appended to the configured
+// ones with default settings.
 // Throws config::ConfigError naming the option and value when one is malformed.
 void add_command_line_outputs(DaemonConfig& config, const std::vector<std::string>& udp_out,
                               const std::vector<std::string>& mavlink_out,
-                              const std::vector<std::string>& can_out);
+                              const std::vector<std::string>& can_out,
+                              const std::vector<std::string>& mavlink_serial = {});
 
 }  // namespace licd::daemon

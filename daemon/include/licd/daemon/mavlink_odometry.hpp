@@ -1,7 +1,7 @@
 #pragma once
-// MAVLink 2 ODOMETRY (message 331) for PX4 external vision and ground stations. Debian ships no
-// C/C++ MAVLink library, so the v2 framing (header, payload truncation, CRC-16/MCRF4XX with
-// CRC_EXTRA) is written here, for this one message.
+// MAVLink 2 ODOMETRY (message 331) for PX4 external vision and ground stations, and
+// VISION_POSITION_ESTIMATE / VISION_SPEED_ESTIMATE (102 / 103) for autopilots that want those
+// instead. Framing: mavlink_wire.hpp.
 //
 // Frames (PX4 external vision): frame_id MAV_FRAME_LOCAL_FRD, child_frame_id MAV_FRAME_BODY_FRD.
 // licd's G is z-up with x along the initial heading (x forward, y left, z up) and I is a
@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "licd/daemon/euler.hpp"
+#include "licd/daemon/mavlink_messages.hpp"
+#include "licd/daemon/mavlink_wire.hpp"
 #include "licd/daemon/pose_record.hpp"
 
 namespace licd::daemon {
@@ -27,7 +29,6 @@ inline constexpr std::size_t kMavlinkOdometryPayload = 233;  // with extensions
 inline constexpr std::uint8_t kMavFrameLocalFrd = 20;
 inline constexpr std::uint8_t kMavFrameBodyFrd = 12;
 inline constexpr std::uint8_t kMavEstimatorTypeVio = 3;
-inline constexpr std::uint8_t kMavlinkV2Magic = 0xFD;
 
 // ODOMETRY's fields, in the units and frames of the message.
 struct MavlinkOdometry {
@@ -58,26 +59,15 @@ std::int8_t odometry_quality(TrackingStatus status);
 // The 233-byte payload in MAVLink wire order (fields sorted by type size, extensions last).
 std::array<std::uint8_t, kMavlinkOdometryPayload> encode_odometry_payload(const MavlinkOdometry& m);
 
-// CRC-16/MCRF4XX ("X.25" in MAVLink's sources), init 0xFFFF, over the bytes.
-std::uint16_t mavlink_crc(std::span<const std::uint8_t> bytes, std::uint16_t crc = 0xFFFF);
+// The same pose as VISION_POSITION_ESTIMATE (position in LOCAL_FRD, roll/pitch/yaw of R_BtoW,
+// pose covariance as ODOMETRY's) and VISION_SPEED_ESTIMATE (velocity in LOCAL_FRD: both PX4 and
+// ArduPilot read it as a local-frame velocity, 3x3 covariance row-major).
+MavlinkVisionPosition vision_position_from_pose(const PoseRecord& pose);
+MavlinkVisionSpeed vision_speed_from_pose(const PoseRecord& pose);
 
-// Frames messages as MAVLink 2 (unsigned), with this link's sequence counter.
-class MavlinkFramer {
- public:
-  MavlinkFramer(std::uint8_t system_id, std::uint8_t component_id)
-      : system_id_(system_id), component_id_(component_id) {}
-
-  // Payload trailing zeros are truncated (at least one byte kept), as MAVLink 2 requires.
-  std::vector<std::uint8_t> frame(std::uint32_t message_id, std::uint8_t crc_extra,
-                                  std::span<const std::uint8_t> payload);
-  std::vector<std::uint8_t> odometry(const PoseRecord& pose);
-  std::uint8_t next_sequence() const { return sequence_; }
-
- private:
-  std::uint8_t system_id_;
-  std::uint8_t component_id_;
-  std::uint8_t sequence_ = 0;
-};
-
+// Framed messages (the framer's ids, sequence and signing).
+std::vector<std::uint8_t> frame_odometry(MavlinkFramer& framer, const PoseRecord& pose);
+std::vector<std::uint8_t> frame_vision_position(MavlinkFramer& framer, const PoseRecord& pose);
+std::vector<std::uint8_t> frame_vision_speed(MavlinkFramer& framer, const PoseRecord& pose);
 
 }  // namespace licd::daemon

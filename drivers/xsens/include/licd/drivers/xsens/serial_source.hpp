@@ -1,5 +1,6 @@
 #pragma once
-// Live MTi over a serial port (Boost.Asio serial_port, raw 8N1, no flow control). Low latency
+// Live MTi over a serial port (Boost.Asio serial_port, raw 8N1, no flow control by default;
+// SerialPort is also the MAVLink companion link's transport, with RTS/CTS where wired). Low latency
 // (ASYNC_LOW_LATENCY through TIOCSSERIAL) where the UART driver supports it. The source
 // reconnects when the device disappears (USB unplug, pty closed) and returns.
 #include <atomic>
@@ -23,6 +24,7 @@ struct SerialPortOptions {
   std::string device;          // e.g. /dev/ttyUSB0
   std::uint32_t baud = 115200;  // MTi factory default
   bool low_latency = true;
+  bool rtscts = false;  // hardware flow control
 };
 
 class SerialPort : public ByteTransport {
@@ -40,6 +42,9 @@ class SerialPort : public ByteTransport {
   const std::string& error() const { return error_; }
 
   bool write_all(std::span<const std::uint8_t> bytes) override;
+  // Never blocks: what the driver's buffer takes now (possibly less than asked; 0 when full),
+  // nullopt on an error. Callable from another thread than read_some (not during open/close).
+  std::optional<std::size_t> try_write(std::span<const std::uint8_t> bytes);
   std::optional<std::size_t> read_some(std::span<std::uint8_t> buffer,
                                        std::chrono::milliseconds timeout) override;
 
