@@ -11,7 +11,7 @@
 // licd's offset estimate within 1 ms of the offset applied; ODOMETRY decoded with the fields
 // PX4 reads. Prints one JSON line of figures; exits 0 (pass), 1 (fail) or 77 (skip).
 'use strict';
-const { spawn, execFileSync } = require('child_process');
+const { spawn, execFile } = require('child_process');
 const dgram = require('dgram');
 const fs = require('fs');
 const path = require('path');
@@ -53,6 +53,7 @@ const answerDelaysMs = [];
 const pending = new Map();  // our TIMESYNC ts1 -> the licd-clock instant it was sent
 let odometry = 0, odometryBytes = 0, bytesIn = 0, licdRequests = 0;
 let firstHeartbeatNs = null, lastOdometry = null;
+let firstOdometryNs = null, lastOdometryNs = null, bytesAtFirstOdometry = 0, bytesAtLastOdometry = 0;
 
 parser.on('data', (p) => {
   const id = p.header.msgid;
@@ -82,11 +83,18 @@ parser.on('data', (p) => {
     // tc1 is licd's clock (= ours without the offset), read between our send and this receipt.
     if (tc1 < sentLicdNs || tc1 > rx) fail(`TIMESYNC tc1 ${tc1} outside [${sentLicdNs}, ${rx}]: not licd's CLOCK_MONOTONIC`);
     if (t.targetSystem !== 1 || t.targetComponent !== 1) fail(`TIMESYNC answer targets ${t.targetSystem}/${t.targetComponent}`);
-    answerDelaysMs.push(Number(rx - sentLicdNs) / 1e6);
+    // Requests written before licd's link was up wait in a pty buffer: not an answer delay.
+    if (firstHeartbeatNs !== null && sentLicdNs > firstHeartbeatNs) answerDelaysMs.push(Number(rx - sentLicdNs) / 1e6);
   } else if (id === mavlink.common.Odometry.MSG_ID) {
     const o = p.protocol.data(p.payload, mavlink.common.Odometry);
     odometry++;
     odometryBytes += p.buffer.length;
+    lastOdometryNs = nowNs();
+    bytesAtLastOdometry = bytesIn;
+    if (firstOdometryNs === null) {
+      firstOdometryNs = lastOdometryNs;
+      bytesAtFirstOdometry = bytesIn;
+    }
     lastOdometry = o;
     if (o.frameId !== mavlink.common.MavFrame.LOCAL_FRD) fail('ODOMETRY frame_id not LOCAL_FRD');
     if (o.childFrameId !== mavlink.common.MavFrame.BODY_FRD) fail('ODOMETRY child_frame_id not BODY_FRD');
@@ -159,12 +167,15 @@ function startSerial(onReady) {
 }
 
 // --- the run ---------------------------------------------------------------------------------
-function licdStatus() {
-  try {
-    return JSON.parse(execFileSync(args.licd, ['status', '--socket', args.status], { timeout: 2000 }).toString());
-  } catch (e) {
-    return null;
-  }
+// `licd status`, asynchronously (the event loop keeps answering TIMESYNC meanwhile).
+function licdStatus(done) {
+  execFile(args.licd, ['status', '--socket', args.status], { timeout: 10000 }, (error, stdout) => {
+    try {
+      done(error ? null : JSON.parse(stdout.toString()));
+    } catch (e) {
+      done(null);
+    }
+  });
 }
 
 const start = args.transport === 'serial' ? startSerial : startUdp;
@@ -175,18 +186,20 @@ start((linkArgs, closeLink) => {
   if (chattyHz > 0) timers.push(setInterval(() => { for (let i = 0; i < chattyHz / 100; i++) chatter(); }, 10));
   heartbeat();
   const t0 = nowNs();
-  let statusAt10s = null;
+  let statusAt10s = null, asking = false;
   const poll = setInterval(() => {
-    if (firstHeartbeatNs !== null && statusAt10s === null && nowNs() - firstHeartbeatNs >= 10_000_000_000n) {
-      statusAt10s = licdStatus();
+    if (firstHeartbeatNs !== null && statusAt10s === null && !asking && nowNs() - firstHeartbeatNs >= 10_000_000_000n) {
+      asking = true;
+      licdStatus((s) => { statusAt10s = s || {}; });
     }
   }, 100);
   setTimeout(() => {
-    const status = licdStatus() || {};
-    timers.forEach(clearInterval);
-    clearInterval(poll);
-    licd.kill('SIGTERM');
-    licd.on('exit', () => { closeLink(); input.end(); finish(status, statusAt10s, Number(nowNs() - t0) / 1e9); });
+    licdStatus((status) => {
+      timers.forEach(clearInterval);
+      clearInterval(poll);
+      licd.kill('SIGTERM');
+      licd.on('exit', () => { closeLink(); input.end(); finish(status || {}, statusAt10s, Number(nowNs() - t0) / 1e9); });
+    });
   }, seconds * 1000);
 });
 
@@ -216,13 +229,17 @@ function finish(status, statusAt10s, elapsedS) {
   // licd's own IMU sample -> pose sent histogram, printed when it stops.
   const err = fs.readFileSync(path.join(workdir, 'licd_err.txt')).toString();
   const lat = /latency IMU sample -> pose sent: (\d+) samples, p50 (\d+) us, p99 (\d+) us, max (\d+) us/.exec(err);
+  // The link while ODOMETRY streams: everything licd sent between the first and last ODOMETRY.
+  const streamS = firstOdometryNs !== null ? Number(lastOdometryNs - firstOdometryNs) / 1e9 : 0;
+  const streamBytesPerS = streamS > 0 ? (bytesAtLastOdometry - bytesAtFirstOdometry) / streamS : 0;
   const summary = {
     transport: args.transport, elapsed_s: elapsedS, heartbeats: heartbeats.length, last_status: heartbeats.length ? heartbeats[heartbeats.length - 1].status : null,
     timesync_answers: sorted.length, answer_ms_p50: q(0.5), answer_ms_p99: q(0.99), answer_ms_max: sorted[sorted.length - 1],
     licd_requests: licdRequests, offset_applied_ms: applied, offset_at_10s_ms: offsetAt10s,
     offset_error_at_10s_ms: offsetAt10s - applied, uncertainty_at_10s_ms: ts10.uncertainty_ms, rtt_at_10s_ms: ts10.rtt_ms,
     odometry, odometry_frame_bytes: odometry ? odometryBytes / odometry : 0, bytes_from_licd: bytesIn,
-    bytes_per_s_from_licd: bytesIn / seconds, link_use_at_921600: (bytesIn / seconds) * 10 / 921600,
+    odometry_hz: streamS > 0 ? (odometry - 1) / streamS : 0, streaming_s: streamS,
+    bytes_per_s_from_licd: streamBytesPerS, link_use_at_921600: streamBytesPerS * 10 / 921600,
     licd_link: link, last_odometry_quality: lastOdometry ? lastOdometry.quality : null, chatty_hz: chattyHz,
     licd_latency_samples: lat ? Number(lat[1]) : null, licd_latency_p50_us: lat ? Number(lat[2]) : null,
     licd_latency_p99_us: lat ? Number(lat[3]) : null, licd_latency_max_us: lat ? Number(lat[4]) : null,
