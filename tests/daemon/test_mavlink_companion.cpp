@@ -4,11 +4,14 @@
 #include <arpa/inet.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdio>
+#include <cstdlib>
 #include <thread>
 
 #include "licd/daemon/log.hpp"
@@ -199,6 +202,39 @@ TEST(MavlinkCompanion, SignedLinkIgnoresUnsignedAutopilots) {
   EXPECT_TRUE(got.front().is_signed);
   EXPECT_EQ(px4.counters().bad_signatures, 0u);
   set_log_fd(2);
+}
+
+TEST(MavlinkCompanion, SigningKeyFromAFileOrASystemdCredential) {
+  const std::string dir = "/tmp/licd_mavlink_cred_" + std::to_string(::getpid());
+  ::mkdir(dir.c_str(), 0700);
+  const std::string file = dir + "/mavlink-key";
+  {
+    std::FILE* f = std::fopen(file.c_str(), "w");
+    std::fputs("000102030405060708090a0b0c0d0e0f101112131415161718191a1b1c1d1e1f\n", f);
+    std::fclose(f);
+  }
+  ::chmod(file.c_str(), 0600);
+  MavlinkOutputConfig c;
+  EXPECT_FALSE(load_mavlink_signing_key(c)) << "no key configured: unsigned";
+  c.signing_key_file = file;
+  const auto from_file = load_mavlink_signing_key(c);
+  ASSERT_TRUE(from_file);
+  EXPECT_EQ((*from_file)[31], 0x1f);
+  c.signing_key_file.clear();
+  c.signing_credential = "mavlink-key";
+  ::unsetenv("CREDENTIALS_DIRECTORY");
+  EXPECT_THROW(load_mavlink_signing_key(c), std::runtime_error);  // not started with LoadCredential=
+  ::setenv("CREDENTIALS_DIRECTORY", dir.c_str(), 1);
+  const auto from_credential = load_mavlink_signing_key(c);
+  ASSERT_TRUE(from_credential);
+  EXPECT_EQ(*from_credential, *from_file);
+  ::unsetenv("CREDENTIALS_DIRECTORY");
+  ::chmod(file.c_str(), 0644);
+  c.signing_credential.clear();
+  c.signing_key_file = file;
+  EXPECT_THROW(load_mavlink_signing_key(c), std::runtime_error);  // readable by others
+  std::remove(file.c_str());
+  ::rmdir(dir.c_str());
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -17,6 +18,7 @@
 #include "licd/daemon/mavlink_odometry.hpp"
 #include "licd/daemon/mavlink_wire.hpp"
 #include "licd/daemon/wire.hpp"
+#include "pose_fixtures.hpp"
 
 namespace fs = std::filesystem;
 using namespace licd::daemon;
@@ -348,4 +350,44 @@ TEST(MavlinkSigning, KeyFileMustBePrivate) {
   EXPECT_FALSE(read_mavlink_key_file(file.string(), error));
   EXPECT_FALSE(read_mavlink_key_file((dir / "absent").string(), error));
   fs::remove_all(dir);
+}
+
+TEST(MavlinkVision, EstimatesAreThePoseInLocalFrd) {
+  // sample_pose: yaw 0.7, pitch -0.2, roll 0.1 (ZYX) in licd's z-up frames; FRD flips the sign
+  // of rotations about y and z (D R D with D = diag(1, -1, -1)).
+  const PoseRecord pose = test::sample_pose();
+  const MavlinkVisionPosition p = vision_position_from_pose(pose);
+  EXPECT_EQ(p.usec, static_cast<std::uint64_t>(pose.monotonic_ns / 1000));
+  EXPECT_FLOAT_EQ(p.x, 12.5f);
+  EXPECT_FLOAT_EQ(p.y, 3.25f);
+  EXPECT_FLOAT_EQ(p.z, -1.75f);
+  EXPECT_NEAR(p.roll, 0.1, 1e-6);
+  EXPECT_NEAR(p.pitch, 0.2, 1e-6);
+  EXPECT_NEAR(p.yaw, -0.7, 1e-6);
+  EXPECT_EQ(p.reset_counter, 3);
+  const MavlinkOdometry o = odometry_from_pose(pose);
+  for (std::size_t i = 0; i < 21; ++i) EXPECT_EQ(p.covariance[i], o.pose_covariance[i]) << i;
+
+  const MavlinkVisionSpeed v = vision_speed_from_pose(pose);
+  EXPECT_FLOAT_EQ(v.x, 4.0f);  // LOCAL_FRD, not the body frame
+  EXPECT_FLOAT_EQ(v.y, 0.5f);
+  EXPECT_FLOAT_EQ(v.z, -0.25f);
+  EXPECT_FLOAT_EQ(v.covariance[0], 0.04f);
+  EXPECT_FLOAT_EQ(v.covariance[1], -0.001f);
+  EXPECT_FLOAT_EQ(v.covariance[4], 0.09f);
+  EXPECT_FLOAT_EQ(v.covariance[8], 0.16f);
+
+  PoseRecord unknown = pose;
+  unknown.cov_v_IinG[0] = std::nan("");
+  EXPECT_TRUE(std::isnan(vision_speed_from_pose(unknown).covariance[0]));
+
+  MavlinkFramer framer(1, 197);
+  MavlinkParser parser;
+  auto bytes = frame_vision_position(framer, pose);
+  const auto speed = frame_vision_speed(framer, pose);
+  bytes.insert(bytes.end(), speed.begin(), speed.end());
+  const auto got = parse_all(parser, bytes);
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0].id, kMavlinkVisionPositionEstimateId);
+  EXPECT_EQ(got[1].id, kMavlinkVisionSpeedEstimateId);
 }
