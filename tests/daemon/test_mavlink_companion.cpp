@@ -3,13 +3,17 @@
 // HEARTBEAT fields and status, TIMESYNC answers and licd's offset estimate, ODOMETRY, signing.
 #include <arpa/inet.h>
 #include <poll.h>
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/socket.h>
+#include <sys/wait.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <filesystem>
 #include <cstdio>
 #include <cstdlib>
 #include <thread>
@@ -235,6 +239,76 @@ TEST(MavlinkCompanion, SigningKeyFromAFileOrASystemdCredential) {
   EXPECT_THROW(load_mavlink_signing_key(c), std::runtime_error);  // readable by others
   std::remove(file.c_str());
   ::rmdir(dir.c_str());
+}
+
+// socat's pty pair: licd opens `licd_end`, the test reads and writes `autopilot_end`.
+class PtyPair {
+ public:
+  PtyPair(std::string autopilot_end, std::string licd_end) : ap_(std::move(autopilot_end)), licd_(std::move(licd_end)) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      const std::string a = "pty,raw,echo=0,link=" + ap_, b = "pty,raw,echo=0,link=" + licd_;
+      ::execlp("socat", "socat", a.c_str(), b.c_str(), static_cast<char*>(nullptr));
+      ::_exit(127);
+    }
+    for (int i = 0; i < 200 && !(std::filesystem::exists(ap_) && std::filesystem::exists(licd_)); ++i)
+      std::this_thread::sleep_for(10ms);
+    fd_ = ::open(ap_.c_str(), O_RDWR | O_NOCTTY);
+  }
+  ~PtyPair() {
+    if (fd_ >= 0) ::close(fd_);
+    ::kill(pid_, SIGTERM);
+    ::waitpid(pid_, nullptr, 0);
+  }
+  bool ok() const { return fd_ >= 0; }
+  // HEARTBEATs from licd: returns at the first one, or 0 after the timeout.
+  int heartbeats(std::chrono::milliseconds timeout) {
+    MavlinkParser parser;
+    int n = 0;
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (n == 0 && std::chrono::steady_clock::now() < until) {
+      pollfd pfd{fd_, POLLIN, 0};
+      if (::poll(&pfd, 1, 20) <= 0) continue;
+      std::array<std::uint8_t, 1024> b{};
+      const ssize_t got = ::read(fd_, b.data(), b.size());
+      if (got <= 0) continue;
+      parser.feed(std::span(b.data(), static_cast<std::size_t>(got)), [&](const MavlinkMessage& m) { n += m.id == 0; });
+    }
+    return n;
+  }
+
+ private:
+  std::string ap_, licd_;
+  pid_t pid_ = -1;
+  int fd_ = -1;
+};
+
+TEST(MavlinkCompanion, SerialLinkReopensWhenTheDeviceComesBack) {
+  if (std::system("command -v socat >/dev/null") != 0) GTEST_SKIP() << "socat not installed";
+  set_log_fd(-1);
+  const std::string dir = "/tmp/licd_mavlink_serial_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  MavlinkOutputConfig c;
+  c.transport = MavlinkTransport::kSerial;
+  c.device = dir + "/licd.tty";
+  c.baud = 921600;
+  std::unique_ptr<MavlinkCompanion> licd;
+  {
+    PtyPair pty(dir + "/ap.tty", c.device);
+    ASSERT_TRUE(pty.ok());
+    licd = std::make_unique<MavlinkCompanion>(c, std::nullopt);
+    EXPECT_GE(pty.heartbeats(5000ms), 1);
+  }  // socat gone: licd's port hangs up
+  std::this_thread::sleep_for(300ms);
+  {
+    PtyPair pty(dir + "/ap.tty", c.device);
+    ASSERT_TRUE(pty.ok());
+    EXPECT_GE(pty.heartbeats(5000ms), 1) << "licd reopened the device";
+  }
+  EXPECT_GE(licd->link().counters().reconnects.load(), 1u);
+  licd.reset();
+  std::filesystem::remove_all(dir);
+  set_log_fd(2);
 }
 
 }  // namespace
