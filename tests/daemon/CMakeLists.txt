@@ -88,7 +88,7 @@ add_subdirectory(can_vm)
 
 # MAVLink companion end to end (issue 16): licd --replay with its MAVLink link to a node-mavlink
 # test autopilot (tests/daemon/js/mavlink_autopilot.js) over UDP and over a socat pty pair.
-# ~15 s per transport (the offset goal is read 10 s after the link starts).
+# ~15 s per run (the offset goal is read 10 s after the link starts): UDP, serial pty, UDP signed.
 licd_add_test(test_licd_mavlink SOURCES test_licd_mavlink.cpp
   LIBS licd::daemon_support licd::outputs licd::recording licd::xsens)
 target_compile_definitions(test_licd_mavlink PRIVATE LICD_EXE="$<TARGET_FILE:licd>")

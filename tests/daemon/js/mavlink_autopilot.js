@@ -3,6 +3,10 @@
 // (socat) and checks what licd does.
 //   node mavlink_autopilot.js --licd EXE --config FILE --replay DIR --status SOCKET
 //        --transport udp|serial --seconds S [--offset-ms X] [--chatty HZ] [--workdir DIR]
+//        [--licd-udp PORT] [--signing-key HEX]
+// --licd-udp: licd's link is configured in its file (discovery on PORT): the autopilot speaks
+// first, to that port. --signing-key: every frame the autopilot sends is signed with the key
+// (node-mavlink's signature code), and every frame from licd must carry a valid signature.
 // The autopilot (system 1, component 1: MAV_TYPE_QUADROTOR, MAV_AUTOPILOT_PX4) sends HEARTBEAT
 // at 1 Hz and TIMESYNC requests at 10 Hz; its clock is CLOCK_MONOTONIC + offset (licd's clock
 // plus a known offset). It answers licd's TIMESYNC requests, decodes ODOMETRY, and after
@@ -37,11 +41,26 @@ const fail = (m) => failures.push(m);
 const nowNs = () => process.hrtime.bigint();  // CLOCK_MONOTONIC (libuv's uv_hrtime)
 const autopilotNs = () => nowNs() + offsetNs;
 
-const protocol = new mavlink.MavLinkProtocolV2(1, 1);
-let seq = 0;
+const signingKey = args['signing-key'] ? Buffer.from(args['signing-key'], 'hex') : null;
+const protocol = signingKey ? new mavlink.MavLinkProtocolV2(1, 1, mavlink.MavLinkProtocolV2.IFLAG_SIGNED)
+  : new mavlink.MavLinkProtocolV2(1, 1);
+let seq = 0, signingUnits = 0, signedFromLicd = 0;
 let writeFrame = null;  // set by the transport
+// Signed as node-mavlink's sendSigned does, with a timestamp (10 us units since 2015) that
+// strictly increases also within one millisecond.
+function signed(frame) {
+  const out = Buffer.concat([frame, Buffer.alloc(mavlink.MavLinkPacketSignature.SIGNATURE_LENGTH)]);
+  const signature = new mavlink.MavLinkPacketSignature(out);
+  signingUnits = Math.max(signingUnits + 1, (Date.now() - mavlink.MavLinkProtocolV2.SIGNATURE_START_TIME) * 100);
+  signature.linkId = 0;
+  signature.timestamp = signingUnits;
+  signature.signature = signature.calculate(signingKey);
+  return out;
+}
 function send(msg) {
-  if (writeFrame) writeFrame(protocol.serialize(msg, seq++ & 0xff));
+  if (!writeFrame) return;
+  const frame = protocol.serialize(msg, seq++ & 0xff);
+  writeFrame(signingKey ? signed(frame) : frame);
 }
 
 // --- what arrives from licd -------------------------------------------------------------------
@@ -57,6 +76,10 @@ let firstOdometryNs = null, lastOdometryNs = null, bytesAtFirstOdometry = 0, byt
 
 parser.on('data', (p) => {
   const id = p.header.msgid;
+  if (signingKey) {
+    if (!p.signature || !p.signature.matches(signingKey)) return fail(`frame ${id} from licd not signed with the key`);
+    signedFromLicd++;
+  }
   if (id === mavlink.minimal.Heartbeat.MSG_ID) {
     const h = p.protocol.data(p.payload, mavlink.minimal.Heartbeat);
     heartbeats.push({ sysid: p.header.sysid, compid: p.header.compid, type: h.type, autopilot: h.autopilot,
@@ -139,7 +162,7 @@ function chatter() {  // what a busy autopilot streams: attitude, status text, a
 // --- transports ------------------------------------------------------------------------------
 function startUdp(onReady) {
   const sock = dgram.createSocket('udp4');
-  let licdAddress = null;
+  let licdAddress = args['licd-udp'] ? { address: '127.0.0.1', port: Number(args['licd-udp']) } : null;
   sock.on('message', (msg, rinfo) => {
     licdAddress = rinfo;  // answer where licd's datagrams come from (its link socket)
     bytesIn += msg.length;
@@ -147,7 +170,7 @@ function startUdp(onReady) {
   });
   sock.bind(0, '127.0.0.1', () => {
     writeFrame = (buf) => { if (licdAddress) sock.send(buf, licdAddress.port, licdAddress.address); };
-    onReady(['--mavlink-out', `127.0.0.1:${sock.address().port}`], () => sock.close());
+    onReady(args['licd-udp'] ? [] : ['--mavlink-out', `127.0.0.1:${sock.address().port}`], () => sock.close());
   });
 }
 
@@ -225,6 +248,8 @@ function finish(status, statusAt10s, elapsedS) {
   if (typeof offsetAt10s !== 'number') fail(`no offset in licd status 10 s after the link started: ${JSON.stringify(ts10)}`);
   else if (Math.abs(offsetAt10s - applied) > 1) fail(`offset after 10 s ${offsetAt10s} ms, applied ${applied} ms`);
   if (odometry < 10) fail(`${odometry} ODOMETRY frames decoded`);
+  if (signingKey && signedFromLicd < 10) fail(`only ${signedFromLicd} signed frames from licd`);
+  if (signingKey && link.signing !== 'on') fail(`licd status says signing ${link.signing}`);
   if (splitter.invalidPackages !== 0) fail(`${splitter.invalidPackages} invalid packets from licd`);
   // licd's own IMU sample -> pose sent histogram, printed when it stops.
   const err = fs.readFileSync(path.join(workdir, 'licd_err.txt')).toString();
@@ -240,7 +265,7 @@ function finish(status, statusAt10s, elapsedS) {
     odometry, odometry_frame_bytes: odometry ? odometryBytes / odometry : 0, bytes_from_licd: bytesIn,
     odometry_hz: streamS > 0 ? (odometry - 1) / streamS : 0, streaming_s: streamS,
     bytes_per_s_from_licd: streamBytesPerS, link_use_at_921600: streamBytesPerS * 10 / 921600,
-    licd_link: link, last_odometry_quality: lastOdometry ? lastOdometry.quality : null, chatty_hz: chattyHz,
+    signed_from_licd: signedFromLicd, licd_link: link, last_odometry_quality: lastOdometry ? lastOdometry.quality : null, chatty_hz: chattyHz,
     licd_latency_samples: lat ? Number(lat[1]) : null, licd_latency_p50_us: lat ? Number(lat[2]) : null,
     licd_latency_p99_us: lat ? Number(lat[3]) : null, licd_latency_max_us: lat ? Number(lat[4]) : null,
   };
