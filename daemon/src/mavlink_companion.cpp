@@ -13,6 +13,7 @@ constexpr std::int64_t kHeartbeatPeriodNs = 1'000'000'000;   // MAVLink's 1 Hz
 constexpr std::int64_t kTimesyncPeriodNs = 250'000'000;      // 4 Hz: ~140 B/s, converges in a second
 constexpr std::int64_t kPoseStaleNs = 1'000'000'000;         // no pose this long: lost
 constexpr auto kReceiveSlice = std::chrono::milliseconds(20);
+constexpr std::int64_t kAutopilotSilenceNs = 3'000'000'000;  // the autopilot followed is gone
 
 bool is_autopilot(const MavlinkHeartbeat& h) {
   return h.autopilot != kMavAutopilotInvalid && h.type != kMavTypeGcs && h.type != kMavTypeOnboardController;
@@ -114,6 +115,15 @@ void MavlinkCompanion::on_message(const MavlinkMessage& m, std::int64_t rx_ns) {
 
 void MavlinkCompanion::on_heartbeat(const MavlinkMessage& m, const MavlinkHeartbeat& h) {
   if (!is_autopilot(h)) return;
+  const std::int64_t now = monotonic_now_ns();
+  // While the autopilot followed is alive, another system's HEARTBEAT does not take the link
+  // over (a second vehicle or a spoofer on the network); after its silence it may.
+  const int current = autopilot_system_.load();
+  if (current != 0 && current != m.system_id && now - last_autopilot_heartbeat_ns_ < kAutopilotSilenceNs) {
+    other_autopilots_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  last_autopilot_heartbeat_ns_ = now;
   heartbeats_received_.fetch_add(1, std::memory_order_relaxed);
   if (autopilot_system_.exchange(m.system_id) != m.system_id || autopilot_component_.exchange(m.component_id) != m.component_id) {
     log_line(LogPriority::kNotice, "mavlink: autopilot system " + std::to_string(m.system_id) + " component " +
@@ -196,6 +206,7 @@ void MavlinkCompanion::register_status(StatusBoard& board, const std::string& gr
   board.add_number(group, "autopilot_system", [c] { return static_cast<double>(c->autopilot_system_.load()); });
   board.add_counter(group, "heartbeats_received", &heartbeats_received_);
   board.add_counter(group, "heartbeats_sent", &heartbeats_sent_);
+  board.add_counter(group, "other_autopilots", &other_autopilots_);  // HEARTBEATs of systems not followed
   board.add_counter(group, "timesync_answered", &timesync_answered_);
   board.add_counter(group, "statustexts", &statustexts_);
   board.add_text(group, "signing", [c] { return std::string(c->framer_.signing() ? "on" : "off"); });

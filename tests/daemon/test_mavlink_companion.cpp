@@ -31,7 +31,8 @@ using namespace std::chrono_literals;
 // A PX4-like autopilot on a loopback UDP socket: system 7, component 1.
 class FakeAutopilot {
  public:
-  explicit FakeAutopilot(std::optional<MavlinkSecretKey> key = std::nullopt) : parser_(key) {
+  explicit FakeAutopilot(std::optional<MavlinkSecretKey> key = std::nullopt, std::uint8_t system_id = 7)
+      : framer_(system_id, 1), parser_(key) {
     fd_ = ::socket(AF_INET, SOCK_DGRAM, 0);
     sockaddr_in a{};
     a.sin_family = AF_INET;
@@ -81,7 +82,7 @@ class FakeAutopilot {
 
  private:
   int fd_ = -1;
-  MavlinkFramer framer_{7, 1};
+  MavlinkFramer framer_;
   MavlinkParser parser_;
 };
 
@@ -148,7 +149,18 @@ TEST(MavlinkCompanion, DiscoversTheAutopilotFollowsItsIdAndSendsHeartbeats) {
     if (auto h = decode_heartbeat(m)) status = h->system_status;
   });
   EXPECT_EQ(status, kMavStateCritical);
-  EXPECT_EQ(licd.link().peer().substr(0, 10), "127.0.0.1:");
+  const std::string peer = licd.link().peer();
+  EXPECT_EQ(peer.substr(0, 10), "127.0.0.1:");
+
+  // A second vehicle's autopilot on the port does not take the link over while this one lives.
+  px4.heartbeat(port);
+  px4.serve(100ms, 0, [](const MavlinkMessage&) {});
+  FakeAutopilot other(std::nullopt, 9);
+  other.heartbeat(port);
+  int heard_by_other = 0;
+  other.serve(1200ms, 0, [&](const MavlinkMessage&) { ++heard_by_other; });
+  EXPECT_EQ(heard_by_other, 0);
+  EXPECT_EQ(licd.link().peer(), peer);
   set_log_fd(2);
 }
 

@@ -83,7 +83,8 @@ class MavlinkCompanion {
   TimesyncCounters timesync_counters_;
   MavlinkParserCounters parser_published_;
   std::atomic<int> autopilot_system_{0}, autopilot_component_{0};
-  std::atomic<std::uint64_t> heartbeats_received_{0}, heartbeats_sent_{0};
+  std::int64_t last_autopilot_heartbeat_ns_ = 0;
+  std::atomic<std::uint64_t> heartbeats_received_{0}, heartbeats_sent_{0}, other_autopilots_{0};
   std::atomic<std::uint64_t> timesync_answered_{0}, statustexts_{0};
   std::jthread thread_;
 };
