@@ -16,6 +16,7 @@ add_library(licd_core STATIC
   src/estimator/imu_propagator.cpp
   src/estimator/ekf_update.cpp
   src/estimator/static_initializer.cpp
+  src/estimator/motion_initializer.cpp
   src/estimator/zero_velocity.cpp
   src/estimator/estimator_lidar.cpp
   src/estimator/camera_measurement.cpp

@@ -12,11 +12,18 @@ imu:
 filter:
   use_fej: true
 init:
-  window_s: 1.0
+  window_s: 0.5                    # still window: the first pose 0.5 s after the data start at rest
   still_accel_std: 0.1
   still_gyro_std: 0.02
   motion_accel_std: 0.3
-  wait_for_motion: true
+  wait_for_motion: false           # start at rest at once (zero-velocity updates hold it)
+  in_motion: true                  # no still window: start in motion (gravity from the rotated mean)
+  motion_window_s: 1.0             # s
+  motion_sigma_accel: 0.5          # m/s^2, mean acceleration over the window (tilt error ~ a/g)
+  motion_sigma_velocity: 1.0       # m/s, velocity unknown in motion
+  recovery_gap_s: 0.25             # IMU gap that restarts the filter, seeded by the last estimate
+  recovery_window_s: 0.2           # s of IMU after the gap before the restart
+  recovery_sigma_angular_accel: 1.0  # rad/s^2, heading uncertainty growth over a gap
   sigma_roll_pitch: 0.01
   sigma_yaw: 1.0e-4
   sigma_velocity: 0.01

@@ -117,14 +117,15 @@ bool EstimatorLoop::feed_next() {
 
 void EstimatorLoop::feed_imu(const Queued<ImuSample>& s) {
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.sensor_timeout_s * 1e9);
-  if (last_imu_ns_ != INT64_MIN && s.value.stamp.host_ns - last_imu_ns_ > timeout_ns) reinitialize();
+  if (last_imu_ns_ != INT64_MIN && s.value.stamp.host_ns - last_imu_ns_ > timeout_ns) reinitialize(false);
   last_imu_ns_ = std::max(last_imu_ns_, s.value.stamp.host_ns);
   const std::int64_t t0 = monotonic_now_ns();
   const estimator::FeedResult r = estimator_->feed_imu(s.value);
   counters_.imu_fed.fetch_add(1, std::memory_order_relaxed);
   record(r, t0);
+  sync_reset_counter();  // the estimator restarts by itself after an IMU gap
   initialized_.store(estimator_->initialized(), std::memory_order_release);
-  if (estimator_->initialized() && !is_finite(estimator_->state())) reinitialize();  // last line of defence
+  if (estimator_->initialized() && !is_finite(estimator_->state())) reinitialize(true);  // last line of defence
   publish_snapshot();
 }
 
@@ -155,16 +156,28 @@ void EstimatorLoop::publish_snapshot() {
   counters_.snapshots.fetch_add(1, std::memory_order_relaxed);
 }
 
-// A new filter from scratch: it initializes again from the IMU (static or moving, per config).
-void EstimatorLoop::reinitialize() {
-  estimator_ = std::make_unique<estimator::Estimator>(estimator_config_);
-  ++reset_counter_;
-  counters_.resets.fetch_add(1, std::memory_order_relaxed);
+// In motion, continuing the world frame (the estimator seeds the new filter with its last
+// estimate); from scratch when that estimate is not finite.
+void EstimatorLoop::reinitialize(bool from_scratch) {
+  if (from_scratch) {
+    resets_before_ += estimator_->reset_count() + 1;
+    estimator_ = std::make_unique<estimator::Estimator>(estimator_config_);
+  } else {
+    estimator_->restart();
+  }
+  sync_reset_counter();
+}
+
+void EstimatorLoop::sync_reset_counter() {
+  const std::uint64_t resets = resets_before_ + estimator_->reset_count();
+  if (resets == counters_.resets.load(std::memory_order_relaxed)) return;
+  counters_.resets.store(resets, std::memory_order_relaxed);
+  reset_counter_ = static_cast<std::uint8_t>(resets);  // wraps, as the records' field
   initialized_.store(false, std::memory_order_release);
   snapshot_t_ = -1e300;
   lidar_update_t_ = camera_update_t_ = -std::numeric_limits<double>::infinity();
   publish_snapshot();  // the pose thread stops until the new filter has initialized
-  log_line(LogPriority::kWarning, "estimator: re-initializing (IMU gap or non-finite estimate)");
+  log_line(LogPriority::kWarning, "estimator: re-initializing in motion (IMU gap, reset or non-finite estimate)");
 }
 
 void EstimatorLoop::record(const estimator::FeedResult& r, std::int64_t t0_ns) {

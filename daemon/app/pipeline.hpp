@@ -14,9 +14,11 @@
 //                  propagated from the newest snapshot, so poses keep flowing while an update
 //                  runs on the estimator thread.
 // Re-initialization: when the IMU stream has a gap longer than status.sensor_timeout_s (the
-// IMU was lost: nothing propagates across it) or the pose is not finite, the loop starts a new
-// Estimator and bumps the records' reset_counter; the status is initializing until it has
-// initialized again.
+// IMU was lost: nothing propagates across it) the estimator restarts in motion, seeded by its
+// last estimate (same world frame; Estimator::restart, which the estimator also does by itself
+// after an IMU gap longer than init.recovery_gap_s, as in lic-replay); a non-finite pose (last
+// line of defence) starts a new Estimator from scratch. Each bumps the records' reset_counter;
+// the status is initializing until the filter runs again.
 #include <atomic>
 #include <cstdint>
 #include <fstream>
@@ -149,7 +151,8 @@ class EstimatorLoop {
   bool step();  // feeds what the queues hold, in arrival order; false when nothing was there
   bool feed_next();
   void feed_imu(const Queued<ImuSample>& s);
-  void reinitialize();
+  void reinitialize(bool from_scratch);
+  void sync_reset_counter();
   void publish_snapshot();
   void record(const estimator::FeedResult& r, std::int64_t t0_ns);
 
@@ -171,6 +174,7 @@ class EstimatorLoop {
   double camera_update_t_ = -std::numeric_limits<double>::infinity();
   bool snapshot_initialized_ = false;
   std::uint8_t reset_counter_ = 0;
+  std::uint64_t resets_before_ = 0;  // restarts of the Estimators replaced from scratch
   EstimatorLoopCounters counters_;
   std::atomic<bool> stop_{false}, drain_{true}, initialized_{false};
   std::thread thread_;

@@ -35,6 +35,7 @@ TEST(StaticInit, RecoversGravityDirectionAndGyroBiasAtMotionOnset) {
   const Eigen::Matrix3d R_true = so3::exp(Eigen::Vector3d(0.2, -0.15, 1.0));
   const Eigen::Vector3d b_g(0.01, -0.02, 0.005);
   StaticInitConfig cfg;
+  cfg.wait_for_motion = true;
   StaticInitializer init(cfg);
   std::deque<ImuMeasurement> buf;
   std::optional<InitialState> result;
@@ -63,7 +64,9 @@ TEST(StaticInit, RecoversGravityDirectionAndGyroBiasAtMotionOnset) {
 
 TEST(StaticInit, NeverInitializesWithoutAStillWindow) {
   std::mt19937 rng(32);
-  StaticInitializer init(StaticInitConfig{});
+  StaticInitConfig cfg;
+  cfg.wait_for_motion = true;
+  StaticInitializer init(cfg);
   std::deque<ImuMeasurement> buf;
   for (const ImuMeasurement& m : synth(Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), 0.0,
                                        4.0, rng)) {

@@ -52,6 +52,13 @@ std::vector<Field> schema(EstimatorConfig& c) {
   f.push_back({"init.sigma_position", &c.init.sigma_position, 1e-9, 100, "m", "initial 1-sigma"});
   f.push_back({"init.sigma_gyro_bias", &c.init.sigma_gyro_bias, 1e-9, 1, "rad/s", "initial 1-sigma"});
   f.push_back({"init.sigma_accel_bias", &c.init.sigma_accel_bias, 1e-9, 10, "m/s^2", "initial 1-sigma"});
+  f.push_back({"init.in_motion", &c.motion_init.enabled, 0, 0, "-", "start in motion when no still window comes"});
+  f.push_back({"init.motion_window_s", &c.motion_init.window_s, 0.05, 30, "s", "IMU window of a start in motion"});
+  f.push_back({"init.motion_sigma_accel", &c.motion_init.sigma_mean_accel, 1e-3, 20, "m/s^2", "1-sigma of the mean acceleration over a window"});
+  f.push_back({"init.motion_sigma_velocity", &c.motion_init.sigma_velocity, 1e-3, 100, "m/s", "initial 1-sigma in motion"});
+  f.push_back({"init.recovery_gap_s", &c.motion_init.recovery_gap_s, 0, 60, "s", "IMU gap that restarts the filter (0: never)"});
+  f.push_back({"init.recovery_window_s", &c.motion_init.recovery_window_s, 0.02, 10, "s", "IMU after a gap before the restart"});
+  f.push_back({"init.recovery_sigma_angular_accel", &c.motion_init.sigma_angular_accel, 1e-3, 100, "rad/s^2", "1-sigma over a gap"});
   f.push_back({"zero_velocity.enabled", &c.zero_velocity.enabled, 0, 0, "-", "zero-velocity updates when still"});
   f.push_back({"zero_velocity.window_s", &c.zero_velocity.window_s, 0.01, 10, "s", "IMU window judged for stillness"});
   f.push_back({"zero_velocity.sigma_velocity", &c.zero_velocity.sigma_velocity, 1e-6, 10, "m/s", "pseudo-measurement noise"});

@@ -1,5 +1,6 @@
 #include "licd/core/estimator/estimator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -41,6 +42,7 @@ const char* to_string(Diagnostic d) {
     case Diagnostic::kSweepNoImu: return "no imu data for lidar sweep";
     case Diagnostic::kSweepQueueFull: return "lidar sweep queue full";
     case Diagnostic::kSweepRejected: return "lidar sweep rejected by the lidar updater";
+    case Diagnostic::kRestarted: return "filter restarted in motion (imu gap or reset)";
     case Diagnostic::kCount: break;
   }
   return "unknown";
@@ -50,6 +52,7 @@ Estimator::Estimator(const EstimatorConfig& config)
     : config_(config),
       propagator_(config.imu, config.imu_max_gap_s, config.use_fej),
       initializer_(config.init),
+      motion_initializer_(config.init, config.motion_init),
       lidar_options_(lidar_options_from(config)),
       lidar_updater_(lidar_options_) {
   const CameraConfig& cam = config.camera;
@@ -74,13 +77,19 @@ void Estimator::report(FeedResult& out, Diagnostic d) {
 FeedResult Estimator::feed_imu(const ImuSample& sample) {
   FeedResult out;
   if (sample.lost_before > 0) report(out, Diagnostic::kImuSamplesLost);
+  const double gap = sample.stamp.seconds() - propagator_.newest_time();
+  if (initialized_ && config_.motion_init.recovery_gap_s > 0.0 && gap > config_.motion_init.recovery_gap_s) {
+    restart();
+    report(out, Diagnostic::kRestarted);
+  }
   if (!propagator_.feed({sample.stamp.seconds(), sample.w_m, sample.a_m})) {
     report(out, Diagnostic::kImuRejected);
     return out;
   }
   if (!initialized_) {
     try_initialize(out);
-    propagator_.discard_before(propagator_.newest_time() - 3.0 * config_.init.window_s);
+    const double keep_s = std::max(3.0 * config_.init.window_s, config_.motion_init.window_s + 0.1);
+    if (!initialized_) propagator_.discard_before(propagator_.newest_time() - keep_s);
   } else {
     process_ready_frames(out);
     const double t_newest = propagator_.newest_time();
@@ -116,8 +125,21 @@ FeedResult Estimator::feed_camera(const FeatureFrame& frame) {
   return out;
 }
 
+// A seeded restart first; else a still window (the fast path); else, when the IMU says the
+// vehicle moves, a start in motion.
+std::optional<InitialState> Estimator::initial_state() const {
+  const std::deque<ImuMeasurement>& samples = propagator_.samples();
+  if (recovery_seed_) return motion_initializer_.try_recover(samples, *recovery_seed_);
+  if (std::optional<InitialState> still = initializer_.try_initialize(samples)) return still;
+  if (samples.empty()) return std::nullopt;
+  const double t_end = samples.back().t;
+  const ImuWindowStats recent = window_stats(samples, t_end - config_.motion_init.window_s, t_end);
+  if (is_still(recent, config_.init)) return std::nullopt;  // still: the static initializer's turn
+  return motion_initializer_.try_initialize(samples);
+}
+
 void Estimator::try_initialize(FeedResult& out) {
-  const std::optional<InitialState> init = initializer_.try_initialize(propagator_.samples());
+  const std::optional<InitialState> init = initial_state();
   if (!init) return;
   state_ = State();
   state_.time = init->time;
@@ -126,8 +148,36 @@ void Estimator::try_initialize(FeedResult& out) {
   state_.P = init->P;
   add_calibration_variables();
   initialized_ = true;
+  recovery_seed_.reset();
   out.updates.push_back(estimate());
   process_ready_frames(out);
+}
+
+// The last good estimate, brought to the newest IMU sample before the restart.
+RecoverySeed Estimator::recovery_seed() {
+  if (propagator_.newest_time() > state_.time) {
+    State s = state_;
+    if (propagator_.propagate(s, propagator_.newest_time()) != PropagationStatus::kNoData && s.is_finite()) state_ = s;
+  }
+  RecoverySeed seed;
+  seed.time = state_.time;
+  seed.imu = state_.imu;
+  seed.P = state_.P.topLeftCorner<kImuErrorSize, kImuErrorSize>();
+  seed.w_IinI = propagator_.angular_rate(state_.time, state_.imu.b_g);
+  if (!seed.w_IinI.allFinite()) seed.w_IinI.setZero();
+  return seed;
+}
+
+void Estimator::restart() {
+  if (initialized_) recovery_seed_ = recovery_seed();  // else: keep the pending seed, if any
+  ++reset_count_;
+  initialized_ = false;
+  state_ = State();
+  propagator_ = ImuPropagator(config_.imu, config_.imu_max_gap_s, config_.use_fej);
+  features_ = FeatureDatabase();
+  lidar_updater_.reset();
+  pending_frames_.clear();
+  pending_sweeps_.clear();
 }
 
 void Estimator::add_calibration_variables() {

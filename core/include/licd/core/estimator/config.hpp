@@ -10,6 +10,7 @@
 
 #include "licd/core/estimator/clone_ops.hpp"
 #include "licd/core/estimator/imu_model.hpp"
+#include "licd/core/estimator/motion_initializer.hpp"
 #include "licd/core/estimator/static_initializer.hpp"
 #include "licd/core/estimator/zero_velocity.hpp"
 #include "licd/core/lidar/lidar_updater.hpp"
@@ -62,6 +63,7 @@ struct EstimatorConfig {
   double imu_max_gap_s = 0.05;          // longer sample spacing is reported as a gap
   bool use_fej = true;                  // first-estimates Jacobians
   StaticInitConfig init;
+  MotionInitConfig motion_init;         // init.in_motion, init.motion_*, init.recovery_*
   ZeroVelocityConfig zero_velocity;
   CameraConfig camera;
   LidarConfig lidar;

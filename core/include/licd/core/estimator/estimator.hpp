@@ -14,6 +14,7 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/imu_propagator.hpp"
+#include "licd/core/estimator/motion_initializer.hpp"
 #include "licd/core/estimator/state.hpp"
 #include "licd/core/estimator/static_initializer.hpp"
 #include "licd/core/estimator/visual_update.hpp"
@@ -46,6 +47,7 @@ enum class Diagnostic : int {
   kSweepNoImu,           // IMU data does not reach the sweep after waiting (dropped)
   kSweepQueueFull,       // too many sweeps waiting for IMU (oldest dropped)
   kSweepRejected,        // the LiDAR updater did not process the sweep (see LidarUpdateStats)
+  kRestarted,            // filter restarted in motion (IMU gap or reset), seeded by the last estimate
   kCount
 };
 const char* to_string(Diagnostic d);
@@ -84,6 +86,11 @@ class Estimator {
   FeedResult feed_lidar(const LidarSweep& sweep);
 
   bool initialized() const { return initialized_; }
+  // Restarts the filter in motion, continuing the world frame: the current estimate seeds the
+  // new filter once recovery_window_s of IMU data has come (a divergence, a reset). Also done
+  // by feed_imu after an IMU gap longer than init.recovery_gap_s. Counted in reset_count().
+  void restart();
+  std::uint64_t reset_count() const { return reset_count_; }
   // Latest filter estimate (after the last update).
   std::optional<PoseEstimate> latest() const;
   // Pose at the newest IMU sample, propagated from the latest estimate (filter untouched).
@@ -97,6 +104,8 @@ class Estimator {
 
  private:
   void try_initialize(FeedResult& out);
+  std::optional<InitialState> initial_state() const;
+  RecoverySeed recovery_seed();
   void add_calibration_variables();
   void process_ready_frames(FeedResult& out);
   // estimator_lidar.cpp
@@ -112,6 +121,9 @@ class Estimator {
   VisualUpdateOptions visual_options_;
   ImuPropagator propagator_;
   StaticInitializer initializer_;
+  MotionInitializer motion_initializer_;
+  std::optional<RecoverySeed> recovery_seed_;  // set between a restart and the new filter
+  std::uint64_t reset_count_ = 0;
   State state_;
   FeatureDatabase features_;
   std::deque<FeatureFrame> pending_frames_;

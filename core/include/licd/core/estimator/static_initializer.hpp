@@ -1,9 +1,10 @@
 #pragma once
 // Static initialization from a standstill (no ground truth ever): the mean specific force over
 // a still window gives the gravity direction (roll, pitch; yaw set to zero), the mean rate the
-// gyro bias; velocity is zero. With wait_for_motion, the filter starts at the end of a still
-// window that is followed by IMU excitation (the onset of motion), so that the first clones
-// carry motion; otherwise as soon as a still window is seen.
+// gyro bias; velocity is zero. By default the filter starts as soon as a still window is seen
+// (zero-velocity updates hold it while still). With wait_for_motion, it starts at the end of a
+// still window that is followed by IMU excitation (the onset of motion). Without a still window,
+// MotionInitializer (motion_initializer.hpp) starts in motion.
 #include <deque>
 #include <optional>
 
@@ -15,11 +16,14 @@
 namespace licd::estimator {
 
 struct StaticInitConfig {
-  double window_s = 1.0;            // length of the still window, s
+  double window_s = 0.5;            // length of the still window, s
   double still_accel_std = 0.1;     // max spread of the specific force when still, m/s^2
   double still_gyro_std = 0.02;     // max spread of the rate when still, rad/s
   double motion_accel_std = 0.3;    // min spread of the specific force for motion, m/s^2
-  bool wait_for_motion = true;
+  // Waiting for the onset of motion had the first LI pose 7.6 s into lic-sim's V1_01 (2 s rest,
+  // 4.5 s on the ground); starting at rest, zero-velocity updates hold the filter until the motion
+  // (first pose 0.5 s, ATE 0.005 m instead of 0.020 m; docs/initialization.md).
+  bool wait_for_motion = false;
   double sigma_roll_pitch = 0.01;   // rad, initial 1-sigma
   double sigma_yaw = 1e-4;          // rad (yaw is fixed by definition at initialization)
   double sigma_velocity = 0.01;     // m/s
