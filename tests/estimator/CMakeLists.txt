@@ -29,3 +29,11 @@ if(TARGET lic-replay AND TARGET lic-sim AND TARGET lic-eval AND LICD_PYTHON3)
                    ${LICD_SHARED_DATA_DIR}/trajectories/tum_corridor1.txt)
   set_tests_properties(test_corridor_end_to_end PROPERTIES TIMEOUT 240 SKIP_RETURN_CODE 77)
 endif()
+# Start in motion and recovery after lic-sim --fault imu-gap@7+1, through lic-replay and licd --replay.
+if(TARGET lic-replay AND TARGET lic-sim AND TARGET lic-eval AND TARGET licd AND LICD_PYTHON3)
+  add_test(NAME test_motion_init_end_to_end
+           COMMAND ${LICD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_motion_init.py
+                   $<TARGET_FILE:lic-sim> $<TARGET_FILE:lic-replay> $<TARGET_FILE:lic-eval> $<TARGET_FILE:licd>
+                   ${CMAKE_CURRENT_BINARY_DIR}/e2e_motion_init)
+  set_tests_properties(test_motion_init_end_to_end PROPERTIES TIMEOUT 240)
+endif()
