@@ -53,7 +53,11 @@ if ((${#run[@]} == 0)); then
     pkg=$(dpkg -S "$lib" 2>/dev/null || dpkg -S "$(realpath "$lib")" 2>/dev/null || true)
     pkg=$(head -1 <<<"$pkg" | cut -d: -f1)
     [[ -n $pkg ]] || { bad "no installed package has $lib"; continue; }
-    grep -Eq "(^|, )$pkg( |,|$)" <<<"$depends" || bad "Depends lacks $pkg ($lib): $depends"
+    # The shlibs file may name a virtual package the library's package provides (libspdlog1.10-fmt9).
+    names="$pkg $(dpkg-query -W -f='${Provides}' "$pkg" 2>/dev/null | sed 's/([^)]*)//g; s/,/ /g')"
+    found=no
+    for name in $names; do grep -Eq "(^|, )$name( |,|$)" <<<"$depends" && found=yes; done
+    [[ $found == yes ]] || bad "Depends lacks $pkg ($lib): $depends"
   done
 fi
 for p in "${programs[@]}"; do
