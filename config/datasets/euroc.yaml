@@ -33,12 +33,14 @@ init:
   still_gyro_std: 0.12             # rad/s
   motion_accel_std: 1.5            # m/s^2
   wait_for_motion: true
-  sigma_roll_pitch: 0.01           # rad
+  # Standing, tilt and accelerometer bias are one unknown: V1_01's stand puts the specific
+  # force 2.7 deg from Vicon's up (0.46 m/s^2 of bias along y). Both sigmas cover that.
+  sigma_roll_pitch: 0.035          # rad (2 deg: what 0.35 m/s^2 of bias hides)
   sigma_yaw: 1.0e-4                # rad
   sigma_velocity: 0.01             # m/s
   sigma_position: 1.0e-4           # m
   sigma_gyro_bias: 5.0e-3          # rad/s
-  sigma_accel_bias: 0.05           # m/s^2
+  sigma_accel_bias: 0.35           # m/s^2
 zero_velocity:
   enabled: true
   window_s: 0.5

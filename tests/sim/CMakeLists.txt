@@ -7,3 +7,4 @@ licd_add_test(test_sim_camera SOURCES test_camera.cpp LIBS licd::sim)
 licd_add_test(test_sim_recording SOURCES test_recording.cpp
               LIBS licd::sim licd::recording licd::xsens licd::vlp16 licd::driver_common licd::eval)
 licd_add_test(test_sim_live SOURCES test_live.cpp LIBS licd::sim licd::xsens licd::vlp16)
+licd_add_test(test_sim_real_imu SOURCES test_real_imu.cpp LIBS licd::sim licd::recording licd::xsens)

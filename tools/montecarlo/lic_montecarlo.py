@@ -34,6 +34,7 @@ import json
 import math
 import os
 import pathlib
+import shlex
 import subprocess
 import sys
 import threading
@@ -113,15 +114,28 @@ def simulate(args, seed, sim_dir, sensors):
         cmd += ["--duration", str(args.duration)]
     if args.yaw_only:
         cmd += ["--yaw-only"]
+    cmd += shlex.split(args.sim_args)
     cmd += ["--image-format", "pgm"] if "camera" in sensors else ["--no-camera"]
     cmd += [] if "lidar" in sensors else ["--no-lidar"]
     return run(cmd, sim_dir.parent / f"{sim_dir.name}.sim.log")
 
 
-def derive_config(sim_dir, source, online, out_file):
+def merge_sections(config, spec):
+    """--merge-sections FILE:imu,init: those sections of FILE (e.g. config/datasets/euroc.yaml,
+    for the real IMU) replace the recording's key by key."""
+    if not spec:
+        return
+    file, _, sections = spec.rpartition(":")
+    source = yaml.safe_load(pathlib.Path(file).read_text())
+    for section in sections.split(","):
+        config.setdefault(section, {}).update(source[section])
+
+
+def derive_config(sim_dir, source, online, out_file, merge=""):
     """estimator.yaml of the recording with the true or the perturbed calibration, online
     calibration on or off (the only two knobs the table varies)."""
     config = yaml.safe_load((sim_dir / "estimator.yaml").read_text())
+    merge_sections(config, merge)
     truth = yaml.safe_load((sim_dir / "calibration_true.yaml").read_text())
     for section, (sensor, keys) in CALIB_KEYS.items():
         calib = config[section]["calibration"]
@@ -142,7 +156,7 @@ def link(target, name):
 def replay(args, sim_dir, run_dir, config_row):
     name, source, online, sensors = config_row
     run_dir.mkdir(parents=True, exist_ok=True)
-    derive_config(sim_dir, source, online, run_dir / "estimator.yaml")
+    derive_config(sim_dir, source, online, run_dir / "estimator.yaml", args.merge_sections)
     link(sim_dir / "groundtruth.txt", run_dir / "groundtruth.txt")
     link(sim_dir / "calibration_true.yaml", run_dir / "calibration.yaml")
     cmd = ["nice", "-n", str(args.nice), str(args.replay_exe),
@@ -377,6 +391,11 @@ def main():
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--nice", type=int, default=10)
     p.add_argument("--yaw-only", action="store_true", help="lic-sim --yaw-only (degenerate motion)")
+    p.add_argument("--merge-sections", default="", help="FILE:SECTION,...: those estimator sections "
+                   "from FILE replace the recording's (e.g. config/datasets/euroc.yaml:imu,init)")
+    p.add_argument("--sim-args", default="", help="more lic-sim arguments, e.g. the real IMU: "
+                   "'--imu-csv mav0/imu0/data.csv --imu-noise mav0/imu0/sensor.yaml' (with --trajectory "
+                   "the same sequence's ground truth)")
     p.add_argument("--reuse", action="store_true", help="keep recordings already in OUT/sim")
     p.add_argument("--report-only", action="store_true",
                    help="evaluate the replays already in OUT (no simulation, no replay)")

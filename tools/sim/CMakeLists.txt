@@ -13,6 +13,7 @@ add_library(licd_sim STATIC
   src/streams.cpp
   src/outputs.cpp
   src/live.cpp
+  src/real_imu.cpp
 )
 add_library(licd::sim ALIAS licd_sim)
 target_include_directories(licd_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -28,6 +28,15 @@ licd::sim::ProgressCallback make_progress_bar() {
   };
 }
 
+// --imu-noise FILE sets the four densities; any of them given on the command line wins.
+void apply_imu_noise_file(const CLI::App& app, const std::string& file, licd::sim::ImuNoise& noise) {
+  const licd::sim::ImuNoise from_file = licd::sim::load_imu_noise(file);
+  if (app.count("--gyro-noise-density") == 0) noise.gyro_white = from_file.gyro_white;
+  if (app.count("--gyro-random-walk") == 0) noise.gyro_walk = from_file.gyro_walk;
+  if (app.count("--accel-noise-density") == 0) noise.accel_white = from_file.accel_white;
+  if (app.count("--accel-random-walk") == 0) noise.accel_walk = from_file.accel_walk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -42,7 +51,17 @@ int main(int argc, char** argv) {
   std::string imu_device, image_dir;
 
   app.add_option("--out", out_dir, "Output directory (recording, ground truth, estimator.yaml)");
-  app.add_option("--trajectory", trajectory, "TUM trajectory (t x y z qx qy qz qw) to follow")->check(CLI::ExistingFile);
+  app.add_option("--trajectory", trajectory, "trajectory to follow: TUM (t x y z qx qy qz qw) or EuRoC ground-truth CSV")
+      ->check(CLI::ExistingFile);
+  std::string imu_csv, imu_noise;
+  app.add_option("--imu-csv", imu_csv, "real IMU samples (EuRoC imu0/data.csv) of the --trajectory's sequence "
+                 "instead of synthesized ones")->check(CLI::ExistingFile);
+  app.add_option("--imu-noise", imu_noise, "IMU noise densities (EuRoC sensor.yaml or Kalibr imu.yaml): "
+                 "synthesized, and written into estimator.yaml")->check(CLI::ExistingFile);
+  app.add_option("--gyro-noise-density", config.imu_noise.gyro_white, "rad/s/sqrt(Hz) (overrides --imu-noise)");
+  app.add_option("--gyro-random-walk", config.imu_noise.gyro_walk, "rad/s^2/sqrt(Hz) (overrides --imu-noise)");
+  app.add_option("--accel-noise-density", config.imu_noise.accel_white, "m/s^2/sqrt(Hz) (overrides --imu-noise)");
+  app.add_option("--accel-random-walk", config.imu_noise.accel_walk, "m/s^3/sqrt(Hz) (overrides --imu-noise)");
   app.add_option("--world", config.world, "room | corridor | FILE.yaml")->capture_default_str();
   app.add_option("--seed", config.seed, "Random seed (same seed, same bytes)")->capture_default_str();
   app.add_option("--duration", config.duration_s, "Recording length in s, standstill included (default: whole trajectory; 60 s for the built-in path)");
@@ -72,15 +91,22 @@ int main(int argc, char** argv) {
   config.lidar = !no_lidar;
   config.lidar_options.model = lidar_model == "vlp16" ? licd::vlp16::Model::Vlp16 : licd::vlp16::Model::PuckHiRes;
   if (!trajectory.empty()) config.trajectory = trajectory;
+  if (!imu_csv.empty()) config.imu_csv = imu_csv;
   if (!live && out_dir.empty()) {
     std::fprintf(stderr, "lic-sim: --out DIR is required (or --live)\n");
     return 2;
   }
   try {
+    if (!imu_noise.empty()) apply_imu_noise_file(app, imu_noise, config.imu_noise);
     const licd::sim::Scenario scenario = licd::sim::build_scenario(config);
     std::fprintf(stderr, "lic-sim: %s in world '%s' (%zu polygons), %.1f s, seed %llu\n", scenario.trajectory_name.c_str(),
                  scenario.world.name().c_str(), scenario.world.size(), scenario.motion.duration_s,
                  static_cast<unsigned long long>(config.seed));
+    if (scenario.real_imu) {
+      std::fprintf(stderr, "lic-sim: real IMU %s: %zu samples at %.1f Hz from dataset time %.3f s (%llu rows rejected)\n",
+                   scenario.real_imu->file.c_str(), scenario.real_imu->samples.size(), scenario.real_imu->rate_hz,
+                   scenario.real_imu->t0_s, static_cast<unsigned long long>(scenario.real_imu->rows_rejected));
+    }
     if (scenario.trajectory_lines_rejected > 0) {
       std::fprintf(stderr, "lic-sim: warning: %zu malformed trajectory lines skipped (first: %s)\n",
                    scenario.trajectory_lines_rejected, scenario.trajectory_first_error.c_str());

@@ -103,6 +103,15 @@ YAML::Node simulation_node(const Scenario& s) {
   n["imu_noise"]["gyroscope_random_walk"] = c.imu_noise.gyro_walk;
   n["imu_noise"]["accelerometer_noise_density"] = c.imu_noise.accel_white;
   n["imu_noise"]["accelerometer_random_walk"] = c.imu_noise.accel_walk;
+  if (s.real_imu) {
+    n["imu"]["source"] = "real";
+    n["imu"]["file"] = s.real_imu->file;
+    n["imu"]["dataset_t0_s"] = s.real_imu->t0_s;
+    n["imu"]["rate_hz"] = s.real_imu->rate_hz;
+    n["imu"]["rows_rejected"] = s.real_imu->rows_rejected;
+    n["imu"]["note"] = "samples are the dataset's at tau = t - dataset_t0_s; imu_noise: what estimator.yaml assumes; "
+                       "groundtruth_state.csv biases are unknown (zero)";
+  }
   n["lidar_rpm"] = c.lidar_options.rpm;
   n["lidar_range_noise_m"] = c.lidar_options.range_noise_m;
   n["camera_pixel_noise_gray"] = c.render.pixel_noise_gray;

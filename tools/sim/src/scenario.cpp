@@ -3,6 +3,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "licd/tools/groundtruth_io.hpp"
+
 namespace licd::sim {
 namespace {
 
@@ -32,6 +34,17 @@ std::vector<Eigen::Vector3d> sampled_positions(const Motion& motion) {
   return positions;
 }
 
+// --imu-csv: the motion is the dataset's own, on its own time (no standstill, no easing: the
+// real IMU measured exactly that motion), over the span the IMU file and trajectory share.
+void use_real_imu(Scenario& s, MotionOptions& mo) {
+  s.real_imu = load_real_imu(*s.config.imu_csv, s.source_poses, s.config.duration_s);
+  mo.standstill_s = 0.0;
+  mo.ease_s = 0.0;
+  mo.duration_s = s.real_imu->duration_s;
+  s.config.standstill_s = 0.0;
+  s.config.imu_rate_hz = s.real_imu->rate_hz;
+}
+
 }  // namespace
 
 Scenario build_scenario(const SimConfig& config) {
@@ -42,7 +55,7 @@ Scenario build_scenario(const SimConfig& config) {
   mo.standstill_s = config.standstill_s;
   mo.yaw_only = config.yaw_only;
   if (config.trajectory) {
-    const tools::TrajectoryReadResult read = tools::read_tum(*config.trajectory);
+    const tools::TrajectoryReadResult read = tools::read_trajectory_file(*config.trajectory);  // TUM or EuRoC CSV
     if (read.poses.size() < 2) {
       throw std::runtime_error("trajectory " + config.trajectory->string() + ": fewer than two valid poses" +
                                (read.first_error.empty() ? "" : " (" + read.first_error + ")"));
@@ -52,7 +65,9 @@ Scenario build_scenario(const SimConfig& config) {
     s.trajectory_first_error = read.first_error;
     s.trajectory_name = config.trajectory->filename().string();
     mo.duration_s = config.duration_s;
+    if (config.imu_csv) use_real_imu(s, mo);
   } else {
+    if (config.imu_csv) throw std::invalid_argument("--imu-csv needs --trajectory: the ground truth of the same sequence");
     const double duration = config.duration_s > 0.0 ? config.duration_s : 60.0;
     const bool corridor = config.world == "corridor";
     s.source_poses = corridor ? corridor_path(duration + 10.0) : default_path(duration + 10.0);

@@ -93,13 +93,32 @@ class Simulation::ImuStream final : public QueuedStream {
   }
 
  private:
+  // The synthesized sample, or with --imu-csv the real one at its real time (its truth: the
+  // spline's state; biases unknown, written as zero).
+  std::optional<ImuTruthSample> next_sample() {
+    if (!s_.real_imu) {
+      ImuTruthSample sample = synth_.next();
+      if (sample.t > s_.motion.duration_s + 1e-9) return std::nullopt;
+      return sample;
+    }
+    if (real_index_ >= s_.real_imu->samples.size()) return std::nullopt;
+    const RealImuSample& real = s_.real_imu->samples[real_index_++];
+    ImuTruthSample sample;
+    sample.t = real.tau_s;
+    sample.state = s_.motion.spline.state(real.tau_s);
+    sample.w_m = real.w_m;
+    sample.a_m = real.a_m;
+    return sample;
+  }
+
   void generate() override {
     if (done_) return;
-    const ImuTruthSample sample = synth_.next();
-    if (sample.t > s_.motion.duration_s + 1e-9) {
+    const std::optional<ImuTruthSample> next = next_sample();
+    if (!next) {
       done_ = true;
       return;
     }
+    const ImuTruthSample& sample = *next;
     const std::int64_t t_ns = s_.time.host_ns(sample.t);
     if (truth_) truth_(t_ns, sample);
     xsens::MtData2Packet packet;
@@ -163,6 +182,7 @@ class Simulation::ImuStream final : public QueuedStream {
   ImuSynthesizer synth_;
   Rng rng_;
   std::deque<bool> ends_sample_;
+  std::size_t real_index_ = 0;
   std::uint64_t counter_ = 0;
   std::int64_t last_arrival_ = 0;
   bool done_ = false;

@@ -11,12 +11,16 @@
 #include "licd/sim/imu_synth.hpp"
 #include "licd/sim/lidar_synth.hpp"
 #include "licd/sim/motion.hpp"
+#include "licd/sim/real_imu.hpp"
 #include "licd/sim/world.hpp"
 
 namespace licd::sim {
 
 struct SimConfig {
-  std::optional<std::filesystem::path> trajectory;  // TUM file; none: the built-in path
+  std::optional<std::filesystem::path> trajectory;  // TUM or EuRoC CSV; none: the built-in path
+  // Real IMU samples (EuRoC imu0/data.csv of the trajectory's sequence) instead of synthesized
+  // ones: no standstill or easing is added, the IMU rate is the file's (real_imu.hpp).
+  std::optional<std::filesystem::path> imu_csv;
   std::string world = "room";                       // room | corridor | FILE.yaml
   std::uint64_t seed = 1;
   double duration_s = 0.0;      // whole recording incl. standstill; <= 0: file length (path: 60 s)
@@ -65,6 +69,7 @@ struct Scenario {
   Eigen::Matrix3d R_MtoI = Eigen::Matrix3d::Identity();
   RigCalibration truth;
   RigCalibration initial;  // what estimator.yaml starts from (perturbed with --perturb-calib)
+  std::optional<RealImu> real_imu;  // --imu-csv: the IMU stream, on the simulation clock
   TimeBase time;
 };
 
