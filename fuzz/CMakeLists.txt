@@ -23,3 +23,4 @@ licd_add_fuzzer(fuzz_sim_world SOURCES ${PROJECT_SOURCE_DIR}/tools/sim/fuzz/fuzz
 licd_add_fuzzer(fuzz_pose_datagram SOURCES fuzz_pose_datagram.cpp LIBS licd::outputs)
 licd_add_fuzzer(fuzz_recording SOURCES fuzz_recording.cpp LIBS licd::recording)
 licd_add_fuzzer(fuzz_lidar_frontend SOURCES ${PROJECT_SOURCE_DIR}/tests/lidar/fuzz/fuzz_lidar_frontend.cpp LIBS licd::core)
+licd_add_fuzzer(fuzz_euroc_dataset SOURCES fuzz_euroc_dataset.cpp LIBS licd::recording)
