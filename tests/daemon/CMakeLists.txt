@@ -84,3 +84,11 @@ endif()
 
 # SocketCAN in a user-mode Linux guest: licd's CAN output on vcan0, decoded by canmatrix.
 add_subdirectory(can_vm)
+# licd --replay of a EuRoC folder (the real V1_01 slice) against lic-replay.
+if(TARGET lic-replay)
+  licd_add_test(test_licd_dataset SOURCES test_licd_dataset.cpp
+    LIBS licd::daemon_support licd::outputs licd::recording licd::xsens licd::toolkit yaml-cpp)
+  target_compile_definitions(test_licd_dataset PRIVATE LICD_EXE="$<TARGET_FILE:licd>"
+                                                       LICD_REPLAY_EXE="$<TARGET_FILE:lic-replay>")
+  add_dependencies(test_licd_dataset licd lic-replay)
+endif()
