@@ -268,7 +268,20 @@ do not edit by hand, rerun it.
 
 {paper_table()}
 {runtime_section(args, seeds)}"""
-    path.write_text(text)
+    path.write_text(text + kept_sections(path))
+
+
+KEEP_MARKER = "<!-- kept by lic_montecarlo.py: sections below are other runs, not rewritten -->"
+
+
+def kept_sections(path):
+    """What follows KEEP_MARKER in the existing file (e.g. the real-IMU runs in docs/results.md,
+    made with --sim-args): a rerun of the pure-simulation table keeps it."""
+    if not path.exists():
+        return ""
+    old = path.read_text()
+    at = old.find(KEEP_MARKER)
+    return "" if at < 0 else "\n" + old[at:]
 
 
 # CPU cost of a job, s per 100 s of V1_01 (measured on the whole V1_01, 2 seeds, docs/evaluation.md):
