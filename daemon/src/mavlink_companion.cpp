@@ -27,13 +27,10 @@ LogPriority log_priority_for(std::uint8_t mav_severity) {
 
 std::uint8_t mav_state_for(std::optional<TrackingStatus> status) {
   if (!status) return kMavStateCritical;
-  switch (*status) {
-    case TrackingStatus::kInitializing: return kMavStateStandby;
-    case TrackingStatus::kTracking:
-    case TrackingStatus::kDegraded: return kMavStateActive;  // still an estimate; ODOMETRY.quality says how good
-    case TrackingStatus::kLost: return kMavStateCritical;
-  }
-  return kMavStateCritical;
+  if (*status == TrackingStatus::kInitializing) return kMavStateStandby;
+  // Still an estimate while degraded; ODOMETRY.quality says how good.
+  if (*status == TrackingStatus::kTracking || *status == TrackingStatus::kDegraded) return kMavStateActive;
+  return kMavStateCritical;  // lost, and any state not yet trusted (not a switch: new states land here)
 }
 
 std::optional<MavlinkSecretKey> load_mavlink_signing_key(const MavlinkOutputConfig& config) {

@@ -18,7 +18,13 @@
 //                                       probe_stalls_10ms how many wake-ups were > 10 ms late
 //                                       (after a late one the probe restarts its 1 ms grid,
 //                                       so one stall counts once)
-// Goals (issue 6): p99 <= 1 ms, <= 1 core, RSS flat over a 10-minute replay.
+//   mavlink_frames_in, chatty_frames_out  with LICD_BENCH_MAVLINK_CHATTY_HZ=N: licd also has a
+//                                       MAVLink link (--mavlink-out) to an autopilot stand-in
+//                                       that sends HEARTBEAT at 1 Hz and N frames/s it does
+//                                       not use (ATTITUDE): the frames it got from licd, and
+//                                       the chatter it sent (N = 0: a quiet autopilot)
+// Goals (issue 6): p99 <= 1 ms, <= 1 core, RSS flat over a 10-minute replay. Issue 16: the
+// p99 unchanged within noise with LICD_BENCH_MAVLINK_CHATTY_HZ=0 and =2000.
 //   LICD_BENCH_RECORDING=DIR [LICD_BENCH_SPEED=1] [LICD_BENCH_LOOPS=1]
 //   [LICD_BENCH_REALTIME=tools/bench/daemon_load_realtime.yaml] bench_daemon_load
 // (LICD_BENCH_LOOPS=10 on a 60 s recording: the 10-minute run; licd --loop re-initializes at
@@ -46,6 +52,7 @@
 #include <thread>
 
 #include "licd/daemon/latency_histogram.hpp"
+#include "licd/daemon/mavlink_messages.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd_fixture.hpp"
 #include "live_fixture.hpp"
@@ -143,6 +150,65 @@ std::string write_realtime_config(const std::string& dir, const std::string& rea
   return out;
 }
 
+// An autopilot stand-in on a loopback UDP socket: answers to where licd's datagrams come
+// from with a HEARTBEAT per second and `chatty_hz` ATTITUDE frames per second (licd's parser
+// skips them by length), counting what licd sends.
+class ChattyAutopilot {
+ public:
+  explicit ChattyAutopilot(double chatty_hz) : chatty_hz_(chatty_hz) {
+    fd_ = licd::test::bind_loopback_udp(port_);
+    thread_ = std::thread([this] { run(); });
+  }
+  ~ChattyAutopilot() {
+    stop_ = true;
+    thread_.join();
+    ::close(fd_);
+  }
+  std::uint16_t port() const { return port_; }
+  std::uint64_t frames_in() const { return frames_in_; }
+  std::uint64_t chatty_out() const { return chatty_out_; }
+
+ private:
+  void run() {
+    licd::daemon::MavlinkFramer framer(1, 1);
+    sockaddr_in licd{};
+    bool known = false;
+    double owed = 0;
+    auto next_heartbeat = std::chrono::steady_clock::now();
+    const std::vector<std::uint8_t> attitude(28, 0x11);
+    while (!stop_) {
+      std::array<std::uint8_t, 2048> b{};
+      socklen_t len = sizeof licd;
+      while (::recvfrom(fd_, b.data(), b.size(), MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&licd), &len) > 0) {
+        known = true;
+        ++frames_in_;
+      }
+      if (known) {
+        const auto send = [&](const std::vector<std::uint8_t>& frame) {
+          ::sendto(fd_, frame.data(), frame.size(), 0, reinterpret_cast<const sockaddr*>(&licd), sizeof licd);
+        };
+        if (std::chrono::steady_clock::now() >= next_heartbeat) {
+          licd::daemon::MavlinkHeartbeat h{.type = 2, .autopilot = 12, .base_mode = 0, .custom_mode = 0, .system_status = 4};
+          send(framer.frame(*licd::daemon::find_mavlink_message(0), licd::daemon::encode_heartbeat(h)));
+          next_heartbeat += std::chrono::seconds(1);
+        }
+        for (owed += chatty_hz_ / 1000; owed >= 1; owed -= 1) {
+          send(framer.frame(30, 39, attitude));  // ATTITUDE (CRC_EXTRA 39)
+          ++chatty_out_;
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+
+  double chatty_hz_;
+  int fd_ = -1;
+  std::uint16_t port_ = 0;
+  std::atomic<bool> stop_{false};
+  std::atomic<std::uint64_t> frames_in_{0}, chatty_out_{0};
+  std::thread thread_;
+};
+
 void BM_LicdFullLoadReplay(benchmark::State& state) {
   const char* rec = std::getenv("LICD_BENCH_RECORDING");
   if (rec == nullptr) {
@@ -154,8 +220,11 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
   const std::string err_file = "/tmp/bench_daemon_load_" + std::to_string(::getpid()) + ".err";
   const char* realtime = std::getenv("LICD_BENCH_REALTIME");
   const std::string socket = "/tmp/bench_daemon_load_" + std::to_string(::getpid()) + ".sock";
+  const char* chatty = std::getenv("LICD_BENCH_MAVLINK_CHATTY_HZ");
   for (auto _ : state) {
     licd::test::PoseReceiver sub;  // the e2e tests' UDP subscriber (checks CRC, sequence)
+    std::unique_ptr<ChattyAutopilot> autopilot;
+    if (chatty != nullptr) autopilot = std::make_unique<ChattyAutopilot>(std::stod(chatty));
     const std::string dir(rec);
     const std::string config =
         realtime == nullptr ? dir + "/estimator.yaml"
@@ -163,7 +232,8 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
     const double load_start = load_average();
     const std::string args = std::string(LICD_EXE) + " --config " + config + " --replay " + dir +
                              " --speed " + speed + " --loop " + loops + " --udp-out 127.0.0.1:" + std::to_string(sub.port()) +
-                             " --status-socket " + socket;
+                             " --status-socket " + socket +
+                             (autopilot ? " --mavlink-out 127.0.0.1:" + std::to_string(autopilot->port()) : std::string());
     WakeupProbe probe(realtime != nullptr);
     const auto t0 = std::chrono::steady_clock::now();
     const pid_t pid = ::fork();
@@ -219,6 +289,10 @@ void BM_LicdFullLoadReplay(benchmark::State& state) {
     state.counters["probe_max_at_s"] = probe.worst_at_s();
     state.counters["probe_stalls_10ms"] = static_cast<double>(probe.stalls());
     sub.finish();
+    if (autopilot) {
+      state.counters["mavlink_frames_in"] = static_cast<double>(autopilot->frames_in());
+      state.counters["chatty_frames_out"] = static_cast<double>(autopilot->chatty_out());
+    }
     state.counters["poses_received"] = static_cast<double>(sub.stats().valid);
     state.counters["poses_invalid"] = static_cast<double>(sub.stats().invalid);
     std::fprintf(stderr, "%s", err.c_str());
