@@ -27,7 +27,7 @@ struct AutopilotRun {
 AutopilotRun run_autopilot(const std::string& transport, double seconds, const std::string& extra = "",
                            const std::string& name = "", const std::string& config = "") {
   const fs::path dir = fresh_dir("licd_mavlink_" + transport + name);
-  write_imu_recording(dir / "rec", {.rate_hz = 200.0, .duration_s = seconds + 6.0, .shake_from_s = 2.0});
+  write_imu_recording(dir / "rec", {.rate_hz = 200.0, .duration_s = seconds + 25.0, .shake_from_s = 2.0});
   const std::string cmd = "node " + std::string(LICD_SOURCE_DIR) + "/tests/daemon/js/mavlink_autopilot.js --licd " +
                           LICD_EXE + " --config " + (config.empty() ? kSimConfig : config) + " --replay " + (dir / "rec").string() +
                           " --status " + (dir / "status.sock").string() + " --transport " + transport +

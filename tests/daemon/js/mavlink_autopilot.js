@@ -205,25 +205,38 @@ const start = args.transport === 'serial' ? startSerial : startUdp;
 start((linkArgs, closeLink) => {
   const licd = spawn(args.licd, ['--config', args.config, '--replay', args.replay, '--status-socket', args.status, ...linkArgs],
     { stdio: ['ignore', 'ignore', fs.openSync(path.join(workdir, 'licd_err.txt'), 'w')] });
+  let licdExited = false;
+  licd.on('exit', () => { licdExited = true; });
   const timers = [setInterval(heartbeat, 1000), setInterval(timesyncRequest, 100)];
   if (chattyHz > 0) timers.push(setInterval(() => { for (let i = 0; i < chattyHz / 100; i++) chatter(); }, 10));
   heartbeat();
   const t0 = nowNs();
+  // (The recording outlasts that: test_licd_mavlink writes seconds + 25 s.)
+  // The offset 10 s after licd's first HEARTBEAT; a query that fails (a loaded machine) is
+  // asked again, and the run is not ended before it has an answer (up to 20 s more).
   let statusAt10s = null, asking = false;
   const poll = setInterval(() => {
     if (firstHeartbeatNs !== null && statusAt10s === null && !asking && nowNs() - firstHeartbeatNs >= 10_000_000_000n) {
       asking = true;
-      licdStatus((s) => { statusAt10s = s || {}; });
+      licdStatus((s) => {
+        asking = false;
+        if (s) statusAt10s = s;
+      });
     }
   }, 100);
-  setTimeout(() => {
+  const deadline = Date.now() + seconds * 1000 + 20000;
+  const stopWhenMeasured = () => {
+    if (statusAt10s === null && Date.now() < deadline) return setTimeout(stopWhenMeasured, 100);
     licdStatus((status) => {
       timers.forEach(clearInterval);
       clearInterval(poll);
+      const done = () => { closeLink(); input.end(); finish(status || {}, statusAt10s, Number(nowNs() - t0) / 1e9); };
+      if (licdExited) return done();  // the replay ended first
+      licd.on('exit', done);
       licd.kill('SIGTERM');
-      licd.on('exit', () => { closeLink(); input.end(); finish(status || {}, statusAt10s, Number(nowNs() - t0) / 1e9); });
     });
-  }, seconds * 1000);
+  };
+  setTimeout(stopWhenMeasured, seconds * 1000);
 });
 
 function finish(status, statusAt10s, elapsedS) {
