@@ -31,6 +31,7 @@ add_library(licd_daemon_support STATIC
   src/log.cpp
   src/systemd_notify.cpp
   src/status_board.cpp
+  src/instance_lock.cpp
   src/realtime.cpp
   src/pose_outputs.cpp
 )
@@ -69,7 +70,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_
 
 # licd: the daemon (app/: drivers' threads, estimator loop, modes; main.cpp parses arguments).
 add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/pose_thread.cpp
-                    app/drivers.cpp)
+                    app/drivers.cpp app/process_control.cpp)
 target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::pipeline licd::core licd::vlp16 licd::xsens
                                    licd::recording licd::driver_common licd::camera_io licd::vision licd::toolkit
                                    CLI11::CLI11 yaml-cpp)

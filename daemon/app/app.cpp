@@ -6,8 +6,10 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "drivers.hpp"
+#include "licd/daemon/instance_lock.hpp"
 #include "licd/daemon/log.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/realtime.hpp"
@@ -15,6 +17,7 @@
 #include "licd/daemon/systemd_notify.hpp"
 #include "pipeline.hpp"
 #include "pose_thread.hpp"
+#include "process_control.hpp"
 
 namespace licd::daemon {
 
@@ -22,22 +25,6 @@ namespace {
 
 constexpr int kTickMs = 20;                         // main loop: status, health, watchdog
 constexpr std::int64_t kHeartbeatMaxAgeNs = 2'000'000'000;  // estimator loop stuck beyond this
-
-// SIGTERM/SIGINT are blocked in every thread (the mask is inherited) and taken by the main
-// loop with sigtimedwait: no async handler, a clean, ordered shutdown.
-sigset_t block_termination_signals() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGTERM);
-  sigaddset(&set, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  return set;
-}
-
-bool termination_requested(const sigset_t& set) {
-  const timespec zero{0, 0};
-  return sigtimedwait(&set, nullptr, &zero) > 0;
-}
 
 DaemonConfig prepare_config(const AppOptions& o) {
   DaemonConfig c = load_licd_config(o.config_file);
@@ -120,15 +107,41 @@ void watch_health(SensorHealth& health, const DaemonConfig& c, RateLimiter& limi
   watch("camera", health.camera, c.camera.enabled);
 }
 
+// The replay's damage, one warning per problem, and its verdict: nothing usable replayed (no
+// IMU sample decoded: no pose can follow) is a failure, exit 1; a damaged but usable
+// recording replays what it can and exits 0 (its warnings name what was skipped).
+int report_replay(const std::string& dir, const std::vector<std::string>& damage, std::uint64_t imu_samples) {
+  for (const std::string& line : damage) log_line(LogPriority::kWarning, "licd: replay of " + dir + ": " + line);
+  log_line(damage.empty() ? LogPriority::kInfo : LogPriority::kWarning,
+           "licd: replay of " + dir + ": " + std::to_string(imu_samples) + " IMU samples decoded, " +
+               (damage.empty() ? std::string("no damage found") : std::to_string(damage.size()) + " problems (above)"));
+  if (imu_samples > 0) return 0;
+  log_line(LogPriority::kError, "licd: nothing usable replayed from " + dir + ": no IMU sample decoded (the base sensor)");
+  return 1;
+}
+
 }  // namespace
 
 int run_daemon(const AppOptions& o) {
-  const sigset_t signals = block_termination_signals();
   DaemonConfig config;
   std::unique_ptr<PoseOutputs> outputs;
   std::optional<CameraIntrinsics> intrinsics;
   try {
+    // Read before SIGTERM is blocked, so that a signal during the (size-bounded) parse still
+    // ends licd at once.
     config = prepare_config(o);
+  } catch (const std::exception& e) {
+    log_line(LogPriority::kError, std::string("licd: ") + e.what());
+    return 1;
+  }
+  // SIGTERM/SIGINT/SIGHUP are blocked in every thread (the mask is inherited) and taken by the
+  // main loop with sigtimedwait: no async handler, a clean, ordered shutdown (process_control.hpp).
+  const sigset_t signals = block_daemon_signals();
+  std::vector<std::unique_ptr<ResourceLock>> instance;
+  try {
+    // Before anything opens a device, port or socket: a second instance stops here, and never
+    // takes (or deletes) the first one's status socket.
+    instance = claim_instance(config, o.replay_dir.empty());
     if (!o.replay_dir.empty()) restrict_to_recording(config, o.replay_dir);
     if (config.camera.enabled) intrinsics = camera_intrinsics_for(config, o);
     outputs = std::make_unique<PoseOutputs>(config);
@@ -159,6 +172,7 @@ int run_daemon(const AppOptions& o) {
     std::unique_ptr<LiveCamera> camera;
     std::unique_ptr<CameraThread> tracker;
     std::unique_ptr<ReplaySource> replay;
+    RecordingWatch recording_watch;
 
     register_queue_status(board, "queues.imu", queues.imu);
     register_queue_status(board, "queues.imu_poses", queues.imu_poses);
@@ -182,7 +196,10 @@ int run_daemon(const AppOptions& o) {
       replay->register_status(board);
       replay->start();
     } else {
-      if (!o.record_dir.empty()) recorder = open_recorder(config, o.record_dir);
+      if (!o.record_dir.empty()) {
+        recorder = open_recorder(config, o.record_dir);
+        recording_watch.register_status(board, *recorder);
+      }
       if (config.lidar.enabled) {
         lidar = std::make_unique<LiveLidar>(config, queues, health, recorder.get());
         lidar->register_status(board);
@@ -200,7 +217,10 @@ int run_daemon(const AppOptions& o) {
     std::string status_error;
     auto status = StatusServer::open(config.status_socket, [&board] { return board.to_json(); }, status_error);
     if (!status) log_line(LogPriority::kWarning, "status socket: " + status_error);
-    notifier.ready("sensors up");
+    // READY=1: licd is up; STATUS= says how the sensors are, and follows them (a missing IMU
+    // is not "sensors up").
+    std::string sensor_status = replay ? "replaying " + o.replay_dir : sensor_summary(config, health, monotonic_now_ns());
+    notifier.ready(sensor_status);
     log_line(LogPriority::kInfo, std::string("licd: running") + (replay ? " (replay of " + o.replay_dir + ")" : ""));
 
     const auto watchdog = SystemdNotifier::watchdog_interval();
@@ -209,10 +229,17 @@ int run_daemon(const AppOptions& o) {
     for (;;) {
       if (status) status->serve(kTickMs);
       else std::this_thread::sleep_for(std::chrono::milliseconds(kTickMs));
-      if (termination_requested(signals)) break;
+      const int signal = take_signal(signals);
+      if (signal == SIGHUP) on_hangup(recorder.get());
+      else if (signal != 0) break;
       queues.wake();  // keeps the estimator loop's heartbeat going while sensors are silent
       watch_health(health, config, health_log);
+      if (recorder) recording_watch.check(*recorder);
       const std::int64_t now = monotonic_now_ns();
+      if (!replay) {
+        std::string now_status = sensor_summary(config, health, now);
+        if (now_status != sensor_status) notifier.status(sensor_status = std::move(now_status));
+      }
       if (watchdog && now >= next_ping && heartbeat.healthy(now, kHeartbeatMaxAgeNs)) {
         notifier.watchdog();
         next_ping = now + std::chrono::duration_cast<std::chrono::nanoseconds>(*watchdog).count() / 2;
@@ -223,11 +250,21 @@ int run_daemon(const AppOptions& o) {
     imu.reset();    // drivers first, then the camera front end, then the loop drains the queues
     lidar.reset();
     camera.reset();
+    std::vector<std::string> replay_damage;
+    if (replay) {
+      replay->stop();
+      replay_damage = replay->damage();
+    }
     replay.reset();
     tracker.reset();
     loop.stop(/*drain=*/true);
     poses.stop(/*drain=*/true);
-    if (recorder) recorder->close();
+    bool recording_failed = false;
+    if (recorder) {
+      recorder->close();
+      recording_watch.check(*recorder);
+      recording_failed = recorder->failed();
+    }
     const EstimatorLoopCounters& n = loop.counters();
     std::fprintf(stderr, "<6>licd: stopped; %llu IMU samples, %llu LiDAR sweeps, %llu camera frames fed; %llu updates "
                  "(%llu LiDAR, %llu camera), %llu re-initializations, %llu poses (%llu coalesced by the outputs)\n",
@@ -240,6 +277,11 @@ int run_daemon(const AppOptions& o) {
     const LatencyHistogram& lat = poses.ingest_to_send();
     std::fprintf(stderr, "<6>licd: latency IMU sample -> pose sent: %llu samples, p50 %.0f us, p99 %.0f us, max %.0f us\n",
                  static_cast<unsigned long long>(lat.count()), lat.quantile_us(0.5), lat.quantile_us(0.99), lat.max_us());
+    if (!o.replay_dir.empty()) return report_replay(o.replay_dir, replay_damage, n.imu_fed.load());
+    if (recording_failed) {
+      log_line(LogPriority::kError, "licd: the recording in " + o.record_dir + " stopped early: " + recorder->error());
+      return 1;
+    }
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
     return 1;

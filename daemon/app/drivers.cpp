@@ -227,10 +227,14 @@ void ReplaySource::open_pass() {
   decoder_ = std::make_unique<pipeline::RecordingDecoder>(reader_->manifest(), std::move(sinks));
 }
 
-ReplaySource::~ReplaySource() {
+ReplaySource::~ReplaySource() { stop(); }
+
+void ReplaySource::stop() {
   thread_.request_stop();
   if (thread_.joinable()) thread_.join();
 }
+
+std::vector<std::string> ReplaySource::damage() const { return recording::damage_summary(reader_->stats()); }
 
 void ReplaySource::start() {
   thread_ = std::jthread([this](std::stop_token stop) { run(stop); });

@@ -17,6 +17,7 @@
 #include <stop_token>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "licd/daemon/sensor_health.hpp"
 #include "licd/daemon/status_board.hpp"
@@ -111,7 +112,10 @@ class ReplaySource {
   ReplaySource(const DaemonConfig& config, ReplayOptions options, SensorQueues& queues, SensorHealth& health);
   ~ReplaySource();
   void start();
+  void stop();  // stops and joins the replay thread (idempotent)
   bool finished() const { return finished_.load(std::memory_order_acquire); }
+  // What the reader skipped and where (recording::damage_summary); call after stop().
+  std::vector<std::string> damage() const;
   void register_status(StatusBoard& board);
   const recording::Manifest& manifest() const { return reader_->manifest(); }
 

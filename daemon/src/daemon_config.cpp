@@ -2,7 +2,11 @@
 
 #include <arpa/inet.h>
 
+#include <cerrno>
 #include <charconv>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
 
 namespace licd::daemon {
 namespace {
@@ -53,6 +57,12 @@ void read_sensors(MapReader m, DaemonConfig& c) {
     c.lidar.data_port = port(lidar, "data_port", c.lidar.data_port);
     c.lidar.position_port = port(lidar, "position_port", c.lidar.position_port);
     c.lidar.source_address = address(lidar, "source_address", c.lidar.source_address);
+    // One socket per port: with both streams on one port the position packets would be taken
+    // for data packets (and SO_REUSEADDR would let a second socket share it silently).
+    if (c.lidar.data_port == c.lidar.position_port) {
+      lidar.error("position_port", "equal to data_port (" + std::to_string(c.lidar.data_port) +
+                                       "): the data and position streams need ports of their own");
+    }
     c.lidar.queue = read_queue(lidar.child("queue"), c.lidar.queue);
   }
   MapReader camera = m.child("camera");
@@ -182,15 +192,29 @@ DaemonConfig parse_daemon_config(const YAML::Node& root) {
   return c;
 }
 
-YAML::Node load_yaml_file(const std::string& file) {
-  try {
-    return YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    throw config::ConfigError({{file, "cannot read the file"}});
-  } catch (const YAML::ParserException& e) {
-    throw config::ConfigError({{file, "YAML syntax error: " + e.msg + " at line " +
-                                          std::to_string(e.mark.line + 1)}});
+namespace {
+
+// The file's text, at most max_bytes + 1 of it (enough to tell it is too large); errors name the path.
+std::string read_config_text(const std::string& file, std::size_t max_bytes) {
+  std::error_code ec;
+  const auto status = std::filesystem::status(file, ec);
+  if (ec || !std::filesystem::exists(status)) throw config::ConfigError({{file, "cannot read the file: no such file"}});
+  if (std::filesystem::is_directory(status)) {
+    throw config::ConfigError({{file, "is a directory, expected a YAML file"}});
   }
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw config::ConfigError({{file, "cannot read the file: " + std::string(std::strerror(errno))}});
+  std::string text(max_bytes + 1, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(text.size()));
+  text.resize(static_cast<std::size_t>(in.gcount()));
+  if (in.bad()) throw config::ConfigError({{file, "cannot read the file"}});
+  return text;
+}
+
+}  // namespace
+
+YAML::Node load_yaml_file(const std::string& file) {
+  return config::load_yaml_text(read_config_text(file, config::kMaxConfigBytes), file);
 }
 
 DaemonConfig load_daemon_config(const std::string& file) { return parse_daemon_config(load_yaml_file(file)); }

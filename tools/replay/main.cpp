@@ -198,6 +198,16 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(out.msckf_updates), v.slam_inserted, v.slam.used,
                  v.slam.rejected_chi2);
     if (timing) print_timing(pipeline.times());
+    // What the recording lacked or had damaged, and where; no IMU sample: nothing usable.
+    const auto damage = licd::recording::damage_summary(pipeline.reader_stats());
+    for (const std::string& line : damage) std::fprintf(stderr, "lic-replay: warning: %s\n", line.c_str());
+    std::fprintf(stderr, "lic-replay: %llu IMU samples decoded, %s\n",
+                 static_cast<unsigned long long>(pipeline.imu_samples()),
+                 damage.empty() ? "no damage found" : (std::to_string(damage.size()) + " problems (above)").c_str());
+    if (pipeline.imu_samples() == 0) {
+      std::fprintf(stderr, "lic-replay: nothing usable replayed from %s: no IMU sample decoded\n", recording_dir.c_str());
+      return 1;
+    }
     for (int d = 0; d < static_cast<int>(Diagnostic::kCount); ++d) {
       const auto n = est.diagnostic_count(static_cast<Diagnostic>(d));
       if (n > 0) {

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <limits>
+#include <map>
 #include <sstream>
 
 namespace licd::config {
@@ -13,7 +14,63 @@ std::string join_issues(const std::vector<Issue>& issues) {
   return out;
 }
 
+std::string size_text(std::size_t bytes) {
+  if (bytes >= (1U << 20U) && bytes % (1U << 20U) == 0) return std::to_string(bytes >> 20U) + " MiB";
+  if (bytes >= (1U << 10U) && bytes % (1U << 10U) == 0) return std::to_string(bytes >> 10U) + " KiB";
+  return std::to_string(bytes) + " bytes";
+}
+
+// Every key of a mapping given more than once, with the lines of its first and repeated entry.
+void report_duplicate_keys(const YAML::Node& map, const std::string& path, Issues& issues) {
+  std::map<std::string, int> first_line;
+  for (const auto& entry : map) {
+    if (!entry.first.IsScalar()) continue;
+    const int line = entry.first.Mark().is_null() ? -1 : entry.first.Mark().line + 1;
+    const auto [first, inserted] = first_line.emplace(entry.first.Scalar(), line);
+    if (inserted) continue;
+    std::string where;
+    if (first->second > 0 && line > 0) where = " (lines " + std::to_string(first->second) + " and " + std::to_string(line) + ")";
+    issues.push_back({join_path(path, entry.first.Scalar()), "duplicate key" + where});
+  }
+}
+
 }  // namespace
+
+// The nesting limits of the former world-file check (tools/sim): flow brackets and block
+// indentation both make yaml-cpp recurse.
+std::optional<std::string> yaml_text_problem(std::string_view text, std::size_t max_bytes) {
+  constexpr int kMaxDepth = 64;
+  constexpr std::size_t kMaxIndent = 256;
+  if (text.size() > max_bytes) return "larger than " + size_text(max_bytes) + " (" + std::to_string(text.size()) + " bytes)";
+  int depth = 0;
+  std::size_t indent = 0;
+  bool line_start = true;
+  for (const char c : text) {
+    if (c == '[' || c == '{') ++depth;
+    if ((c == ']' || c == '}') && depth > 0) --depth;
+    if (depth > kMaxDepth) return std::string("nested too deeply");
+    if (c == '\n') {
+      line_start = true;
+      indent = 0;
+    } else if (line_start && (c == ' ' || c == '-')) {
+      if (++indent > kMaxIndent) return std::string("indented too deeply");
+    } else {
+      line_start = false;
+    }
+  }
+  return std::nullopt;
+}
+
+YAML::Node load_yaml_text(std::string_view text, const std::string& where, std::size_t max_bytes) {
+  if (const auto problem = yaml_text_problem(text, max_bytes)) throw ConfigError({{where, *problem}});
+  try {
+    return YAML::Load(std::string(text));
+  } catch (const YAML::ParserException& e) {
+    throw ConfigError({{where, "YAML syntax error: " + e.msg + " at line " + std::to_string(e.mark.line + 1)}});
+  } catch (const YAML::Exception& e) {
+    throw ConfigError({{where, std::string("YAML error: ") + e.what()}});
+  }
+}
 
 ConfigError::ConfigError(std::vector<Issue> issues)
     : std::runtime_error(join_issues(issues)), issues_(std::move(issues)) {}
@@ -43,6 +100,7 @@ MapReader::MapReader(const YAML::Node& node, std::string path, Issues& issues)
     issues_->push_back({path_, "expected a mapping, got " + describe(node_)});
     node_ = YAML::Node(YAML::NodeType::Map);
   }
+  if (node_.IsMap()) report_duplicate_keys(node_, path_, issues);
 }
 
 MapReader::MapReader(MapReader&& other) noexcept

@@ -90,6 +90,7 @@ void walk(const YAML::Node& node, const std::vector<Field>& fields) {
 }
 
 std::string read_document(const std::string& yaml_text, const std::function<void(const YAML::Node&)>& read) {
+  if (const auto problem = config::yaml_text_problem(yaml_text, config::kMaxConfigBytes)) return *problem;
   try {
     read(YAML::Load(yaml_text));
     return {};

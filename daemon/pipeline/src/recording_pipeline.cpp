@@ -18,6 +18,7 @@ RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, const st
   estimator_ = std::make_unique<estimator::Estimator>(config_);
   MeasurementSinks sinks;
   sinks.imu = [this](const ImuSample& s) {
+    ++imu_samples_;
     const double t0 = thread_cpu_seconds();
     const estimator::FeedResult r = estimator_->feed_imu(s);
     if (!r.visual.empty()) times_.update.push_back(thread_cpu_seconds() - t0);

@@ -1,18 +1,24 @@
 #include "licd/drivers/recording/manifest.hpp"
 
 #include <array>
+#include <cerrno>
+#include <cstring>
 #include <ctime>
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "licd/core/config/map_reader.hpp"
+
 namespace licd::recording {
 namespace {
+
+constexpr std::size_t kMaxManifestBytes = 1U << 20U;
 
 const std::set<std::string>& known_keys() {
   static const std::set<std::string> keys = {
       "format_version", "source", "start_monotonic_ns", "monotonic_to_realtime_ns", "start_utc",
-      "lidar", "imu", "cameras", "dropped", "configuration"};
+      "lidar", "imu", "cameras", "dropped", "recorded", "closed", "error", "configuration"};
   return keys;
 }
 
@@ -100,11 +106,21 @@ class Reader {
   std::string origin_;
 };
 
+// A file name the manifest gives must stay inside the recording directory: relative, and no
+// ".." component (a manifest from elsewhere must not make licd read /etc/passwd or ../../x).
+std::string inside_recording(const Reader& r, std::string name, const std::string& path) {
+  const std::filesystem::path p(name);
+  bool escapes = name.empty() || p.is_absolute() || p.has_root_name();
+  for (const auto& part : p) escapes = escapes || part == "..";
+  if (escapes) r.fail(path, "not a file inside the recording directory: '" + name + "'");
+  return name;
+}
+
 LidarStream read_lidar(const Reader& r, const YAML::Node& n) {
   r.require_map(n, "lidar");
   LidarStream s;
   s.model = r.get<std::string>(n, "model", "lidar.model");
-  s.file = r.get_or<std::string>(n, "file", "lidar.file", s.file);
+  s.file = inside_recording(r, r.get_or<std::string>(n, "file", "lidar.file", s.file), "lidar.file");
   s.data_port = r.get_or<std::uint16_t>(n, "data_port", "lidar.data_port", s.data_port);
   s.position_port = r.get_or<std::uint16_t>(n, "position_port", "lidar.position_port", s.position_port);
   return s;
@@ -114,7 +130,7 @@ ImuStream read_imu(const Reader& r, const YAML::Node& n) {
   r.require_map(n, "imu");
   ImuStream s;
   s.model = r.get<std::string>(n, "model", "imu.model");
-  s.file = r.get_or<std::string>(n, "file", "imu.file", s.file);
+  s.file = inside_recording(r, r.get_or<std::string>(n, "file", "imu.file", s.file), "imu.file");
   s.rate_hz = r.get_or<double>(n, "rate_hz", "imu.rate_hz", s.rate_hz);
   s.baud = r.get_or<std::uint32_t>(n, "baud", "imu.baud", s.baud);
   return s;
@@ -131,6 +147,7 @@ CameraStream read_camera(const Reader& r, const YAML::Node& n, const std::string
   s.height = r.get_or<int>(n, "height", path + ".height", 0);
   s.rate_hz = r.get_or<double>(n, "rate_hz", path + ".rate_hz", 0.0);
   s.calibration = r.get_or<std::string>(n, "calibration", path + ".calibration", "");
+  if (!s.calibration.empty()) s.calibration = inside_recording(r, s.calibration, path + ".calibration");
   return s;
 }
 
@@ -152,6 +169,13 @@ std::string manifest_to_yaml(const Manifest& m) {
   YAML::Node dropped(YAML::NodeType::Map);
   for (const auto& [name, count] : m.dropped) dropped[name] = count;
   root["dropped"] = dropped;
+  if (!m.recorded.empty()) {
+    YAML::Node recorded(YAML::NodeType::Map);
+    for (const auto& [name, count] : m.recorded) recorded[name] = count;
+    root["recorded"] = recorded;
+  }
+  if (m.closed) root["closed"] = *m.closed;
+  if (!m.error.empty()) root["error"] = m.error;
   if (m.configuration && !m.configuration.IsNull()) root["configuration"] = m.configuration;
   for (const auto& [key, value] : m.extra) {
     if (known_keys().count(key) != 0) {
@@ -165,6 +189,11 @@ std::string manifest_to_yaml(const Manifest& m) {
 }
 
 Manifest manifest_from_yaml(const std::string& text, const std::string& origin) {
+  // A manifest is a few KB (with the configuration it was recorded with); refuse absurd ones
+  // unparsed, as configurations are (licd/core/config/map_reader.hpp).
+  if (const auto problem = config::yaml_text_problem(text, kMaxManifestBytes)) {
+    throw ManifestError(origin + ": " + *problem);
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);
@@ -197,6 +226,15 @@ Manifest manifest_from_yaml(const std::string& text, const std::string& origin) 
       m.dropped[name] = r.as<std::uint64_t>(entry.second, "dropped." + name);
     }
   }
+  if (const YAML::Node recorded = root["recorded"]) {
+    if (!recorded.IsMap()) r.fail("recorded", "expected a mapping");
+    for (const auto& entry : recorded) {
+      const std::string name = entry.first.as<std::string>();
+      m.recorded[name] = r.as<std::uint64_t>(entry.second, "recorded." + name);
+    }
+  }
+  if (root["closed"]) m.closed = r.as<bool>(root["closed"], "closed");
+  m.error = r.get_or<std::string>(root, "error", "error", "");
   if (root["configuration"]) m.configuration = YAML::Clone(root["configuration"]);
   for (const auto& entry : root) {
     const std::string key = entry.first.as<std::string>();
@@ -209,16 +247,25 @@ void write_manifest(const std::filesystem::path& path, const Manifest& manifest)
   const std::filesystem::path file = manifest_path(path);
   const std::string text = manifest_to_yaml(manifest);
   // Write then rename, so that a crash never leaves a half-written manifest.
+  // A failed write removes its temporary: no 0-byte recording.yaml.tmp is left behind.
   const std::filesystem::path temporary = file.string() + ".tmp";
+  std::error_code ec;
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     out << text;
     out.flush();
-    if (!out) throw ManifestError(temporary.string() + ": cannot write");
+    if (!out) {
+      const std::string why = std::strerror(errno);
+      std::filesystem::remove(temporary, ec);
+      throw ManifestError(temporary.string() + ": cannot write: " + why);
+    }
   }
-  std::error_code ec;
   std::filesystem::rename(temporary, file, ec);
-  if (ec) throw ManifestError(file.string() + ": cannot rename into place: " + ec.message());
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temporary, ignored);
+    throw ManifestError(file.string() + ": cannot rename into place: " + ec.message());
+  }
 }
 
 Manifest read_manifest(const std::filesystem::path& path) {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <optional>
 #include <span>
+#include <string>
 
 #include <pcap/pcap.h>
 
@@ -21,8 +22,13 @@ class PcapFile {
   bool write(const timeval& ts, std::span<const std::uint8_t> record);  // false once closed
   void flush();
   void close();
+  // The first I/O error ("lidar.pcap: No space left on device"), empty while none: checked after
+  // every record, so a full disk is seen at the first failed write of the stdio buffer.
+  const std::string& io_error() const { return io_error_; }
 
  private:
+  void note_io_error();
+  std::string io_error_;
   std::filesystem::path path_;
   std::int64_t monotonic_to_realtime_ns_;
   pcap_t* pcap_ = nullptr;

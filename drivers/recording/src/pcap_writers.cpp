@@ -1,7 +1,9 @@
 #include "licd/drivers/recording/pcap_writers.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -121,12 +123,18 @@ bool PcapFile::write(const timeval& ts, std::span<const std::uint8_t> record) {
   header.caplen = static_cast<bpf_u_int32>(record.size());
   header.len = header.caplen;
   pcap_dump(reinterpret_cast<u_char*>(dumper_), &header, record.data());
+  if (std::ferror(pcap_dump_file(dumper_)) != 0) note_io_error();
   return true;
+}
+
+void PcapFile::note_io_error() {
+  if (io_error_.empty()) io_error_ = path_.filename().string() + ": " + std::strerror(errno);
 }
 
 void PcapFile::flush() {
   if (dumper_ == nullptr) return;
   if (pcap_dump_flush(dumper_) != 0 || std::ferror(pcap_dump_file(dumper_)) != 0) {
+    note_io_error();
     throw std::runtime_error("pcap: I/O error writing " + path_.string());
   }
 }
@@ -134,6 +142,7 @@ void PcapFile::flush() {
 void PcapFile::close() {
   if (dumper_ == nullptr) return;
   const bool failed = pcap_dump_flush(dumper_) != 0 || std::ferror(pcap_dump_file(dumper_)) != 0;
+  if (failed) note_io_error();
   pcap_dump_close(dumper_);
   pcap_close(pcap_);
   dumper_ = nullptr;
@@ -167,6 +176,7 @@ void UdpPcapWriter::write(std::int64_t arrival_ns, const Endpoint& src, const En
 }
 
 void UdpPcapWriter::flush() { file_->flush(); }
+std::string UdpPcapWriter::io_error() const { return file_->io_error(); }
 void UdpPcapWriter::close() { file_->close(); }
 
 // ---- SerialCaptureWriter ----
@@ -196,6 +206,7 @@ void SerialCaptureWriter::write(std::int64_t arrival_ns, std::span<const std::ui
 }
 
 void SerialCaptureWriter::flush() { file_->flush(); }
+std::string SerialCaptureWriter::io_error() const { return file_->io_error(); }
 void SerialCaptureWriter::close() { file_->close(); }
 
 }  // namespace licd::recording

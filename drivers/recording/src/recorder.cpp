@@ -1,8 +1,13 @@
 #include "licd/drivers/recording/recorder.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <array>
 #include <chrono>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <boost/lockfree/spsc_queue.hpp>
 
@@ -60,13 +65,111 @@ struct Recorder::Impl {
   Counter lidar_dropped{0}, imu_dropped{0}, camera_dropped{0}, oversize_dropped{0};
   // Writer side
   Counter lidar_written{0}, imu_written{0}, camera_written{0}, write_rejected{0}, write_errors{0};
+  Counter after_error_dropped{0};
+  // Written and flushed without error: certainly in the files (the manifest's `recorded`).
+  std::uint64_t lidar_on_disk = 0, imu_on_disk = 0, camera_on_disk = 0;
+  void note_on_disk() {
+    lidar_on_disk = read(lidar_written);
+    imu_on_disk = read(imu_written);
+    camera_on_disk = read(camera_written);
+  }
+  std::string first_error;         // set once, before `failed` is released
+  std::atomic<bool> failed{false};
+  std::atomic<bool> checkpoint_requested{false};
+  Counter checkpoints{0};
 
+  std::filesystem::path reserve_path() const { return dir / (std::string(kManifestFile) + ".reserve"); }
+  void make_reserve() const;
   std::size_t drain();
+  std::size_t discard();
   void flush();
   void close_files();
+  std::string io_error() const;
+  void fail(const std::string& error);
+  void update_manifest(bool closed);
+  void write_manifest_or_use_reserve();
 };
 
+// Keeps manifest_reserve_bytes allocated in the recording's file system; released (deleted)
+// only to write a manifest that did not fit.
+void Recorder::Impl::make_reserve() const {
+  if (options.manifest_reserve_bytes == 0) return;
+  const int fd = ::open(reserve_path().c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0600);
+  if (fd < 0) return;
+  const auto size = static_cast<off_t>(options.manifest_reserve_bytes);
+  if (::posix_fallocate(fd, 0, size) != 0) {  // file systems without fallocate: real blocks
+    const std::vector<char> zeros(options.manifest_reserve_bytes, 0);
+    if (::write(fd, zeros.data(), zeros.size()) != static_cast<ssize_t>(zeros.size())) {
+      ::close(fd);
+      ::unlink(reserve_path().c_str());
+      return;
+    }
+  }
+  ::close(fd);
+}
+
+void Recorder::Impl::write_manifest_or_use_reserve() {
+  try {
+    write_manifest(dir, manifest);
+  } catch (const ManifestError&) {
+    std::error_code ec;
+    if (!std::filesystem::remove(reserve_path(), ec)) throw;
+    write_manifest(dir, manifest);
+  }
+}
+
+// The manifest with the counters of what the files hold now (call after flush()).
+void Recorder::Impl::update_manifest(bool closed) {
+  Manifest& m = manifest;
+  m.recorded["lidar_datagrams"] = lidar_on_disk;
+  m.recorded["imu_chunks"] = imu_on_disk;
+  m.recorded["camera_frames"] = camera_on_disk;
+  m.dropped["lidar_queue_full"] = read(lidar_dropped);
+  m.dropped["imu_queue_full"] = read(imu_dropped);
+  m.dropped["camera_queue_full"] = read(camera_dropped);
+  m.dropped["lidar_oversize"] = read(oversize_dropped);
+  m.dropped["write_rejected"] = read(write_rejected);
+  m.dropped["write_errors"] = read(write_errors);
+  if (!first_error.empty()) m.dropped["after_write_error"] = read(after_error_dropped);
+  m.closed = closed;
+  m.error = first_error;
+  write_manifest_or_use_reserve();
+}
+
+std::string Recorder::Impl::io_error() const {
+  if (lidar && !lidar->io_error().empty()) return lidar->io_error();
+  if (imu && !imu->io_error().empty()) return imu->io_error();
+  return {};
+}
+
+// The first failed write: stop taking data, close the files, leave a truthful manifest.
+void Recorder::Impl::fail(const std::string& error) {
+  if (failed.load(std::memory_order_relaxed)) return;
+  accepting.store(false, std::memory_order_release);
+  bump(write_errors);
+  first_error = error;
+  failed.store(true, std::memory_order_release);
+  close_files();
+  discard();
+  try {
+    update_manifest(/*closed=*/true);
+  } catch (const std::exception&) {
+    // The manifest written before stays: valid, with older counters.
+  }
+}
+
+// Items still in the rings after a failure: counted, not written.
+std::size_t Recorder::Impl::discard() {
+  std::size_t n = 0;
+  n += lidar_ring.consume_all([](const LidarSlot&) {});
+  n += imu_ring.consume_all([](const SerialSlot&) {});
+  n += camera_ring.consume_all([](const CameraSlot&) {});
+  after_error_dropped.fetch_add(n, std::memory_order_relaxed);
+  return n;
+}
+
 std::size_t Recorder::Impl::drain() {
+  if (failed.load(std::memory_order_acquire)) return discard();
   std::size_t n = 0;
   n += lidar_ring.consume_all([this](const LidarSlot& s) {
     const auto before = lidar->stats().rejected;
@@ -88,8 +191,10 @@ void Recorder::Impl::flush() {
   try {
     if (lidar) lidar->flush();
     if (imu) imu->flush();
-  } catch (const std::exception&) {
-    bump(write_errors);
+    if (io_error().empty()) note_on_disk();
+  } catch (const std::exception& e) {
+    const std::string error = io_error();
+    fail(error.empty() ? e.what() : error);
   }
 }
 
@@ -124,7 +229,8 @@ Recorder::Recorder(const std::filesystem::path& dir, Manifest manifest, Recorder
   if (m.lidar) impl_->lidar = std::make_unique<UdpPcapWriter>(dir / m.lidar->file, m.monotonic_to_realtime_ns);
   if (m.imu) impl_->imu = std::make_unique<SerialCaptureWriter>(dir / m.imu->file, m.monotonic_to_realtime_ns);
   if (!m.cameras.empty()) impl_->camera = std::make_unique<EurocImageWriter>(dir / m.cameras[0].name);
-  write_manifest(dir, m);  // a crash still leaves a readable recording
+  impl_->make_reserve();
+  impl_->update_manifest(/*closed=*/false);  // a crash still leaves a readable recording
   if (options.start_writer) start();
 }
 
@@ -138,6 +244,10 @@ Recorder::~Recorder() {
 
 bool Recorder::push_lidar(std::int64_t arrival_ns, const Endpoint& src, const Endpoint& dst,
                           std::span<const std::uint8_t> payload) {
+  if (impl_->failed.load(std::memory_order_relaxed)) {
+    bump(impl_->after_error_dropped);
+    return false;
+  }
   if (!impl_->lidar || !impl_->accepting.load(std::memory_order_acquire)) {
     bump(impl_->lidar_dropped);
     return false;
@@ -160,6 +270,10 @@ bool Recorder::push_lidar(std::int64_t arrival_ns, const Endpoint& src, const En
 }
 
 bool Recorder::push_imu(std::int64_t arrival_ns, std::span<const std::uint8_t> bytes) {
+  if (impl_->failed.load(std::memory_order_relaxed)) {
+    bump(impl_->after_error_dropped);
+    return false;
+  }
   if (!impl_->imu || !impl_->accepting.load(std::memory_order_acquire)) {
     bump(impl_->imu_dropped);
     return false;
@@ -180,6 +294,10 @@ bool Recorder::push_imu(std::int64_t arrival_ns, std::span<const std::uint8_t> b
 }
 
 bool Recorder::push_camera(std::int64_t stamp_ns, const GrayImage& image) {
+  if (impl_->failed.load(std::memory_order_relaxed)) {
+    bump(impl_->after_error_dropped);
+    return false;
+  }
   if (!impl_->camera || !impl_->accepting.load(std::memory_order_acquire) ||
       !impl_->camera_ring.push(CameraSlot{stamp_ns, image})) {
     bump(impl_->camera_dropped);
@@ -195,14 +313,28 @@ void Recorder::start() {
 
 void Recorder::writer_loop() {
   using namespace std::chrono_literals;
-  std::int64_t last_flush_ns = host_monotonic_ns();
+  std::int64_t last_flush_ns = host_monotonic_ns(), last_manifest_ns = last_flush_ns;
   while (true) {
     const bool stopping = stop_.load(std::memory_order_acquire);  // read before the last drain
     const std::size_t written = impl_->drain();
+    if (const std::string error = impl_->io_error(); !error.empty()) impl_->fail(error);
     const std::int64_t now_ns = host_monotonic_ns();
-    if (now_ns - last_flush_ns >= impl_->options.flush_interval_ns) {
+    if (now_ns - last_flush_ns >= impl_->options.flush_interval_ns && !failed()) {
       impl_->flush();
       last_flush_ns = now_ns;
+    }
+    const bool requested = impl_->checkpoint_requested.exchange(false, std::memory_order_acq_rel);
+    if ((requested || now_ns - last_manifest_ns >= impl_->options.manifest_interval_ns) && !failed()) {
+      impl_->flush();
+      try {
+        if (!failed()) {
+          impl_->update_manifest(/*closed=*/false);
+          bump(impl_->checkpoints);
+        }
+      } catch (const std::exception& e) {
+        impl_->fail(e.what());  // the disk is full: stop while the old manifest still stands
+      }
+      last_manifest_ns = now_ns;
     }
     if (written == 0) {
       if (stopping) break;
@@ -219,17 +351,35 @@ void Recorder::close() {
   writer_.join();
   impl_->drain();  // pushes that raced the stop; the writer is gone, so this thread consumes
   closed_ = true;
-  impl_->close_files();
-  const RecorderStats s = stats();
-  Manifest& m = impl_->manifest;
-  m.dropped["lidar_queue_full"] = s.lidar_dropped;
-  m.dropped["imu_queue_full"] = s.imu_dropped;
-  m.dropped["camera_queue_full"] = s.camera_dropped;
-  m.dropped["lidar_oversize"] = s.oversize_dropped;
-  m.dropped["write_rejected"] = s.write_rejected;
-  m.dropped["write_errors"] = s.write_errors;
-  write_manifest(impl_->dir, m);
+  if (!failed()) {
+    impl_->close_files();
+    if (const std::string error = impl_->io_error(); !error.empty()) {
+      impl_->fail(error);  // the last flush failed: the manifest says so
+    } else {
+      impl_->note_on_disk();
+    }
+  }
+  std::error_code ec;
+  if (failed()) {
+    // fail() left a truthful manifest; this only adds what was refused since, if it fits.
+    try {
+      impl_->update_manifest(/*closed=*/true);
+    } catch (const std::exception&) {
+    }
+    std::filesystem::remove(impl_->reserve_path(), ec);
+    return;
+  }
+  impl_->update_manifest(/*closed=*/true);
+  std::filesystem::remove(impl_->reserve_path(), ec);
 }
+
+void Recorder::request_checkpoint() { impl_->checkpoint_requested.store(true, std::memory_order_release); }
+
+std::uint64_t Recorder::checkpoints() const { return read(impl_->checkpoints); }
+
+bool Recorder::failed() const { return impl_->failed.load(std::memory_order_acquire); }
+
+std::string Recorder::error() const { return failed() ? impl_->first_error : std::string(); }
 
 RecorderStats Recorder::stats() const {
   RecorderStats s;
@@ -242,6 +392,7 @@ RecorderStats Recorder::stats() const {
   s.oversize_dropped = read(impl_->oversize_dropped);
   s.write_rejected = read(impl_->write_rejected);
   s.write_errors = read(impl_->write_errors);
+  s.after_error_dropped = read(impl_->after_error_dropped);
   return s;
 }
 

@@ -1,6 +1,7 @@
 #include "licd/drivers/recording/recording_reader.hpp"
 
 #include <array>
+#include <cstdio>
 #include <limits>
 
 #include <pcap/pcap.h>
@@ -87,7 +88,9 @@ class PcapStream {
       error = path.string() + ": " + buffer.data();
       return nullptr;
     }
-    return std::unique_ptr<PcapStream>(new PcapStream(handle));
+    std::error_code ec;
+    const std::uintmax_t size = std::filesystem::file_size(path, ec);
+    return std::unique_ptr<PcapStream>(new PcapStream(handle, ec ? 0 : size));
   }
   ~PcapStream() { pcap_close(handle_); }
   PcapStream(const PcapStream&) = delete;
@@ -101,17 +104,36 @@ class PcapStream {
     const int result = pcap_next_ex(handle_, &header, &data);
     if (result == PCAP_ERROR_BREAK) return Status::End;
     if (result != 1) {
-      error = pcap_geterr(handle_);
+      error = std::string(pcap_geterr(handle_)) + where_damaged();
       return Status::Truncated;
     }
+    ++records_;
+    good_end_ = std::ftell(pcap_file(handle_));
     realtime_ns = static_cast<std::int64_t>(header->ts.tv_sec) * 1'000'000'000 + header->ts.tv_usec;
     bytes = std::span<const std::uint8_t>(data, header->caplen);
     return Status::Record;
   }
 
  private:
-  explicit PcapStream(pcap_t* handle) : handle_(handle) {}
+  PcapStream(pcap_t* handle, std::uintmax_t file_size)
+      : handle_(handle), file_size_(file_size), good_end_(std::ftell(pcap_file(handle))) {}
+
+  // "after record 812 (byte 1012344 of 1015000): 2656 bytes skipped"
+  std::string where_damaged() const {
+    std::string text = " after record " + std::to_string(records_) + " (byte " + std::to_string(good_end_);
+    if (good_end_ >= 0 && file_size_ >= static_cast<std::uintmax_t>(good_end_)) {
+      text += " of " + std::to_string(file_size_) + "): the remaining " +
+              std::to_string(file_size_ - static_cast<std::uintmax_t>(good_end_)) + " bytes skipped";
+    } else {
+      text += ")";
+    }
+    return text;
+  }
+
   pcap_t* handle_;
+  std::uintmax_t file_size_ = 0;
+  std::uint64_t records_ = 0;
+  long good_end_ = 0;  // file offset after the last good record
 };
 
 // ---- RecordingReader ----
@@ -127,6 +149,11 @@ struct RecordingReader::Source {
 
 RecordingReader::RecordingReader(const std::filesystem::path& dir)
     : dir_(dir), manifest_(read_manifest(dir)) {
+  if (manifest_.closed == false) {
+    stats_.errors.push_back(std::string(kManifestFile) + ": the recording was not closed (recorder killed, or still "
+                            "recording): its counters are those of the last rewrite; a file's last record may be cut");
+  }
+  if (!manifest_.error.empty()) stats_.errors.push_back("recording stopped early: " + manifest_.error);
   if (manifest_.lidar) open_pcap(manifest_.lidar->file, Event::LidarUdp);
   if (manifest_.imu) open_pcap(manifest_.imu->file, Event::ImuSerial);
   for (std::size_t i = 0; i < manifest_.cameras.size(); ++i) {
@@ -238,6 +265,20 @@ std::optional<Event> RecordingReader::next() {
   }
   refill(*earliest);
   return event;
+}
+
+std::vector<std::string> damage_summary(const ReaderStats& s) {
+  std::vector<std::string> lines = s.errors;
+  auto count = [&lines](std::uint64_t n, const std::string& what) {
+    if (n > 0) lines.push_back(std::to_string(n) + " " + what);
+  };
+  count(s.malformed_records, "malformed records skipped (bad lengths, IPv4 checksum, fragments, time)");
+  count(s.skipped_records, "records of other protocols skipped");
+  count(s.out_of_order, "records out of time order");
+  count(s.camera.bad_rows, "camera index rows skipped (unparsable)");
+  count(s.camera.missing_images, "camera images missing");
+  count(s.camera.corrupt_images, "camera images corrupt (not decodable)");
+  return lines;
 }
 
 const ReaderStats& RecordingReader::stats() const {

@@ -93,31 +93,6 @@ double segment_point_distance(const Eigen::Vector3d& corner, const Eigen::Vector
   return (d - s * eu - t * ev).norm();
 }
 
-// The YAML parser recurses per nesting level: refuse absurd nesting before it can exhaust the
-// stack (flow brackets, block indentation) and absurd sizes.
-void check_nesting(const std::string& text, const std::string& where) {
-  constexpr std::size_t kMaxText = 16U << 20U;
-  constexpr int kMaxDepth = 64;
-  constexpr std::size_t kMaxIndent = 256;
-  if (text.size() > kMaxText) throw std::runtime_error(where + ": larger than 16 MiB");
-  int depth = 0;
-  std::size_t indent = 0;
-  bool line_start = true;
-  for (const char c : text) {
-    if (c == '[' || c == '{') ++depth;
-    if ((c == ']' || c == '}') && depth > 0) --depth;
-    if (depth > kMaxDepth) throw std::runtime_error(where + ": nested too deeply");
-    if (c == '\n') {
-      line_start = true;
-      indent = 0;
-    } else if (line_start && (c == ' ' || c == '-')) {
-      if (++indent > kMaxIndent) throw std::runtime_error(where + ": indented too deeply");
-    } else {
-      line_start = false;
-    }
-  }
-}
-
 }  // namespace
 
 Polygon make_rectangle(const Eigen::Vector3d& corner, const Eigen::Vector3d& edge_u, const Eigen::Vector3d& edge_v,
@@ -388,7 +363,10 @@ void read_box(config::MapReader& b, std::vector<Polygon>& polygons) {
 
 World parse_world_yaml(const std::string& text, const std::string& where, const TextureStyle& style,
                        std::uint64_t seed, const std::string& default_name) {
-  check_nesting(text, where);
+  // The limits every configuration has (licd/core/config/map_reader.hpp), at a world's size.
+  if (const auto problem = config::yaml_text_problem(text, config::kMaxWorldBytes)) {
+    throw std::runtime_error(where + ": " + *problem);
+  }
   YAML::Node root;
   try {
     root = YAML::Load(text);

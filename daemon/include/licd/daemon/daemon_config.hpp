@@ -122,7 +122,8 @@ struct DaemonConfig {
 
 // Throws config::ConfigError listing every problem.
 DaemonConfig parse_daemon_config(const YAML::Node& root);
-// Reads a YAML file; unreadable files and syntax errors are ConfigError (path = file name).
+// Reads a YAML file; unreadable files, directories, files larger than config::kMaxConfigBytes
+// (refused unparsed) and syntax errors are ConfigError (path = file name).
 YAML::Node load_yaml_file(const std::string& file);
 // load_yaml_file + parse_daemon_config.
 DaemonConfig load_daemon_config(const std::string& file);

@@ -11,6 +11,7 @@
 #include <set>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <yaml-cpp/yaml.h>
@@ -33,6 +34,18 @@ class ConfigError : public std::runtime_error {
 };
 
 using Issues = std::vector<Issue>;
+
+// Checked before a YAML text is parsed: yaml-cpp holds a document at about 350 times its size
+// (1 MiB: 355 MB RSS, 2.5 s; 33 MB: over 7 GB) and recurses per nesting level, so a text that is
+// too large or nested too deeply is refused unparsed. Configurations are a few KB
+// (config/licd.yaml: 4.6 KB); a quarter MiB parses in about 0.5 s.
+inline constexpr std::size_t kMaxConfigBytes = 256U << 10U;
+inline constexpr std::size_t kMaxWorldBytes = 16U << 20U;
+// What is wrong with the text before parsing ("larger than 256 KiB", "nested too deeply"), or
+// nullopt when it may be parsed.
+std::optional<std::string> yaml_text_problem(std::string_view text, std::size_t max_bytes);
+// yaml_text_problem, then YAML::Load; any problem as ConfigError {where, message}.
+YAML::Node load_yaml_text(std::string_view text, const std::string& where, std::size_t max_bytes = kMaxConfigBytes);
 
 // "a" + "b" -> "a.b"; "" + "b" -> "b"; index: "a" -> "a[3]".
 std::string join_path(const std::string& parent, const std::string& key);

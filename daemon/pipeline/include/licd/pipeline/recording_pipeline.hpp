@@ -44,6 +44,8 @@ class RecordingPipeline {
   const StageTimes& times() const { return times_; }
   std::uint64_t frames_rejected() const { return camera_ ? camera_->rejected() : 0; }
   const LidarInput* lidar() const { return decoder_->lidar(); }
+  const recording::ReaderStats& reader_stats() const { return reader_.stats(); }
+  std::uint64_t imu_samples() const { return imu_samples_; }
 
  private:
   void on_frame(const CameraFrame& frame);
@@ -56,6 +58,7 @@ class RecordingPipeline {
   const ResultSink* sink_ = nullptr;  // valid during run()
   TrackingSink tracking_sink_;
   StageTimes times_;
+  std::uint64_t imu_samples_ = 0;
 };
 
 }  // namespace licd::pipeline

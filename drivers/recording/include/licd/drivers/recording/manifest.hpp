@@ -46,6 +46,13 @@ struct Manifest {
   std::optional<ImuStream> imu;
   std::vector<CameraStream> cameras;
   std::map<std::string, std::uint64_t> dropped;  // counters of anything lost while recording
+  // Written by the Recorder: what the files hold (records flushed to disk), rewritten every few
+  // seconds while recording, so that a killed recording still says what it holds.
+  std::map<std::string, std::uint64_t> recorded;
+  // false while recording (or when the recorder was killed: the counters are then those of its
+  // last rewrite), true once closed; absent (nullopt) in recordings not made by the Recorder.
+  std::optional<bool> closed;
+  std::string error;  // why recording stopped early ("imu.pcap: No space left on device"), or ""
   YAML::Node configuration;                  // the configuration used, verbatim (may be null)
   // Free-form top-level keys (e.g. "simulation": seed, trajectory, noise). Written at the top
   // level of recording.yaml; on reading, every key the manifest does not know lands here.

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "licd/drivers/recording/endpoint.hpp"
@@ -43,6 +44,7 @@ class UdpPcapWriter {
              std::span<const std::uint8_t> payload);
   void flush();  // throws std::runtime_error if the file has an I/O error
   void close();  // flush and close; idempotent
+  std::string io_error() const;  // the first I/O error ("lidar.pcap: No space left on device"), or ""
   const PcapWriterStats& stats() const { return stats_; }
 
  private:
@@ -64,6 +66,7 @@ class SerialCaptureWriter {
   void write(std::int64_t arrival_ns, std::span<const std::uint8_t> bytes);
   void flush();
   void close();
+  std::string io_error() const;  // as UdpPcapWriter::io_error
   const PcapWriterStats& stats() const { return stats_; }
 
  private:

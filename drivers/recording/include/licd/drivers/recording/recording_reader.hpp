@@ -44,6 +44,11 @@ struct ReaderStats {
   std::vector<std::string> errors;      // one readable line per file problem
 };
 
+// What a replay skipped and where, one line per file problem and per kind of skipped record
+// ("imu.pcap: truncated dump file; ... after record 812 (byte 1012344 of 1015000): the
+// remaining 2656 bytes skipped", "3 malformed records skipped (...)"); empty when clean.
+std::vector<std::string> damage_summary(const ReaderStats& stats);
+
 class PcapStream;  // libpcap reader, hidden
 
 // One UDP datagram parsed out of a captured frame.
