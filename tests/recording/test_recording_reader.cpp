@@ -198,7 +198,7 @@ TEST(ParseUdpFrame, AcceptsValidFramesAndTagsAndRejectsBrokenOnes) {
   EXPECT_EQ(parse_udp_frame(kLinkTypeEthernet, fragment, d), FrameVerdict::Malformed);
 }
 
-// The shared real captures, replayed through a manifest that points at them.
+// The shared real captures, replayed through a manifest that links to them.
 TEST(RecordingReader, ReplaysRealVlp16Captures) {
   const std::filesystem::path data = std::filesystem::path(LICD_SHARED_DATA_DIR) / "vlp16";
   if (!std::filesystem::exists(data / "single.pcap") || !std::filesystem::exists(data / "position.pcap")) {
@@ -208,7 +208,9 @@ TEST(RecordingReader, ReplaysRealVlp16Captures) {
     TempDir dir;
     Manifest m;
     m.lidar = LidarStream{};
-    m.lidar->file = (data / name).string();  // absolute: used as is
+    // Names must stay inside the recording (an absolute one is refused): a link to the capture.
+    std::filesystem::create_symlink(data / name, dir.path() / name);
+    m.lidar->file = name;
     write_manifest(dir.path(), m);
     RecordingReader reader(dir.path());
     auto e = reader.next();

@@ -7,3 +7,7 @@ licd_add_test(test_robustness_licd SOURCES test_licd_faults.cpp
 target_include_directories(test_robustness_licd PRIVATE ${PROJECT_SOURCE_DIR}/tests/daemon ${PROJECT_SOURCE_DIR}/tests/vlp16)
 target_compile_definitions(test_robustness_licd PRIVATE LICD_EXE="$<TARGET_FILE:licd>")
 add_dependencies(test_robustness_licd licd)
+if(TARGET lic-replay)
+  target_compile_definitions(test_robustness_licd PRIVATE LICD_REPLAY_EXE="$<TARGET_FILE:lic-replay>")
+  add_dependencies(test_robustness_licd lic-replay)
+endif()

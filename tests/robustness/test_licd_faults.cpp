@@ -38,6 +38,30 @@ TEST(LicdFaults, ReplayWithoutTheImuFileNamesItAndFails) {
   fs::remove_all(dir);
 }
 
+#ifdef LICD_REPLAY_EXE
+TEST(LicdFaults, LicReplayReportsTheDamageAndFailsWithoutImu) {
+  const fs::path dir = fresh_dir("robust_lic_replay");
+  write_imu_recording(dir / "rec", {});
+  const fs::path imu = dir / "rec" / "imu.pcap";
+  fs::resize_file(imu, fs::file_size(imu) - 17);
+  auto run = [&] {
+    const std::string cmd = std::string(LICD_REPLAY_EXE) + " --config " + kSimConfig + " --recording " +
+                            (dir / "rec").string() + " --sensors imu --trajectory-out " + (dir / "est.txt").string() + " 2>" +
+                            (dir / "err.txt").string();
+    const int rc = std::system(cmd.c_str());
+    return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  };
+  EXPECT_NE(run(), 1) << contains_msg(read_file(dir / "err.txt"));  // damaged but usable
+  std::string err = read_file(dir / "err.txt");
+  EXPECT_NE(err.find("lic-replay: warning: imu.pcap: truncated dump file"), std::string::npos) << contains_msg(err);
+  fs::remove(imu);
+  EXPECT_EQ(run(), 1);
+  err = read_file(dir / "err.txt");
+  EXPECT_NE(err.find("nothing usable replayed"), std::string::npos) << contains_msg(err);
+  fs::remove_all(dir);
+}
+#endif
+
 TEST(LicdFaults, ReplayOfSwappedFilesNamesTheLinkTypeAndFails) {
   const fs::path dir = fresh_dir("robust_swapped");
   write_imu_recording(dir / "rec", {});
