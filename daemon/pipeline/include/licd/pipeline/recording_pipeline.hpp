@@ -47,6 +47,8 @@ class RecordingPipeline {
   std::uint64_t frames_rejected() const { return camera_ ? camera_->rejected() : 0; }
   const LidarInput* lidar() const { return decoder_->lidar(); }
   const recording::ReplaySource& source() const { return *source_; }
+  const recording::ReaderStats& reader_stats() const { return source_->stats(); }
+  std::uint64_t imu_samples() const { return imu_samples_; }
 
  private:
   void on_frame(const CameraFrame& frame);
@@ -59,6 +61,7 @@ class RecordingPipeline {
   const ResultSink* sink_ = nullptr;  // valid during run()
   TrackingSink tracking_sink_;
   StageTimes times_;
+  std::uint64_t imu_samples_ = 0;
 };
 
 // The source's calibration (camera-IMU extrinsics, IMU noise densities) as the defaults that
