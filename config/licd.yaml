@@ -28,24 +28,38 @@ sensors:
     name: cam0              # the camera's entry in the camchain
     queue: {capacity: 8, drop: oldest}   # images to the tracker, and feature frames to the estimator
 
-extrinsics:                 # p_inX = R_ItoX * p_inI + p_IinX
+# The rig: calibration priors and noise as the estimator uses them, in every mode (live,
+# --replay, lic-replay). A key written here replaces the estimator's value (its `estimator:` key,
+# e.g. estimator.lidar.calibration.p_IinL, or its default: config/estimator/simulation.yaml);
+# writing the same quantity in both places is an error. The values below are those of a rig
+# whose sensors sit at the IMU; replace them with the rig's calibration (or delete them to keep
+# the estimator's). Whether each is refined online: estimator.<sensor>.calibration.estimate_*.
+extrinsics:                 # p_inX = R_ItoX * p_inI + p_IinX   (estimator: <sensor>.calibration.R_XtoI, p_IinX, dt_XtoI)
   lidar:
     q_ItoL_wxyz: [1, 0, 0, 0]
     p_IinL: [0, 0, 0]       # m, each within +-10
     dt_LtoI: 0.0            # s: t_imu = t_lidar + dt_LtoI
   camera:
-    q_ItoC_wxyz: [1, 0, 0, 0]
+    q_ItoC_wxyz: [0.5, 0.5, -0.5, 0.5]   # optical axis along IMU x (the estimator's nominal R_CtoI)
     p_IinC: [0, 0, 0]
     dt_CtoI: 0.0            # s: t_imu = t_cam + dt_CtoI
 
-noise:
-  imu:
+noise:                      # (estimator: imu.accel_noise_density, gyro_noise_density,
+  imu:                      #  accel_random_walk, gyro_random_walk; lidar.point_noise_m; camera.pixel_noise_px)
     sigma_a: 2.0e-3         # m/s^2/sqrt(Hz)
-    sigma_g: 1.6e-4         # rad/s/sqrt(Hz)
+    sigma_g: 1.6968e-4      # rad/s/sqrt(Hz)
     sigma_ba: 3.0e-3        # m/s^3/sqrt(Hz)
-    sigma_bg: 2.0e-5        # rad/s^2/sqrt(Hz)
+    sigma_bg: 1.9393e-5     # rad/s^2/sqrt(Hz)
   lidar: {sigma_point: 0.03}   # m
   camera: {sigma_pixel: 1.0}   # px
+
+# The vehicle body frame B that every output reports (UDP, MAVLink, CAN, docs/daemon-outputs.md):
+# p_inB = R_ItoB * p_inI + p_IinB. Poses, velocities (with the lever arm's term) and covariances
+# are published for B; MAVLink's BODY_FRD is B's forward-right-down (B itself forward-left-up).
+# The estimator's trajectory files (--trajectory-out) stay the IMU's.
+output_frame:
+  q_ItoB_wxyz: [1, 0, 0, 0]
+  p_IinB: [0, 0, 0]         # m: the IMU's origin in B
 
 # Estimator options (the keys of config/estimator/*.yaml), validated by the estimator itself.
 # The sensors' `enabled` switches above decide which sensors the estimator uses (its own
@@ -92,3 +106,20 @@ status:
   sensor_timeout_s: 0.5           # a silent sensor is reported lost after this long
   contribution_window_s: 1.0      # pose records' sensor bits: a LiDAR / camera update this
                                   # recent (filter time) counts as contributing
+
+health:                           # monitors and state machine: docs/health.md
+  max_speed_mps: 50               # |v| beyond: lost (velocity_bound)
+  max_accel_bias: 2.0             # m/s^2, |b_a| beyond: lost (bias_bound)
+  max_gyro_bias: 0.2              # rad/s, |b_g| beyond: lost (bias_bound)
+  max_position_sigma_m: 1.0       # largest position 1-sigma beyond: degraded (covariance_growth)
+  lost_position_sigma_m: 10.0     # ... beyond: lost
+  rejection_window_s: 2.0         # chi-square rejection rate per sensor over this filter time
+  max_rejection_rate: 0.6         # fraction rejected beyond: degraded (chi2_rejections)
+  min_rejection_candidates: 20    # judged only over at least this many candidates
+  min_features: 10                # camera: fewer tracked features ...
+  starvation_s: 1.0               # ... this long: degraded (feature_starvation)
+  fault_hold_s: 1.0               # a LiDAR / camera fault stays reported this long after its last sign
+  imu_only_timeout_s: 1.0         # only the IMU contributing this long: degraded (imu_only), MAVLink quality 0
+  recovery_hold_s: 2.0            # after a re-initialization: recovering this long
+  frozen_frames: 3                # identical images in a row: camera_frozen (not fused)
+  dark_mean: 8.0                  # mean intensity (0..255) below: camera_dark (not fused)

@@ -18,6 +18,7 @@ add_library(licd_outputs STATIC
   src/mavlink_odometry.cpp
   src/euler.cpp
   src/can_encoder.cpp
+  src/body_frame.cpp
   src/socketcan_writer.cpp
 )
 add_library(licd::outputs ALIAS licd_outputs)
@@ -28,6 +29,7 @@ licd_set_warnings(licd_outputs)
 # licd_daemon_support: configuration, queues, logging, systemd, status, real time.
 add_library(licd_daemon_support STATIC
   src/daemon_config.cpp
+  src/health.cpp
   src/log.cpp
   src/systemd_notify.cpp
   src/status_board.cpp
@@ -68,7 +70,7 @@ install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # licd: the daemon (app/: drivers' threads, estimator loop, modes; main.cpp parses arguments).
-add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/pose_thread.cpp
+add_executable(licd app/main.cpp app/app.cpp app/pipeline.cpp app/pose_thread.cpp
                     app/drivers.cpp)
 target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::pipeline licd::core licd::vlp16 licd::xsens
                                    licd::recording licd::driver_common licd::camera_io licd::vision licd::toolkit

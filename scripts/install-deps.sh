@@ -11,7 +11,7 @@ packages=(
   libboost-dev libyaml-cpp-dev libpcap-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libspdlog-dev libsystemd-dev
-  socat tcpdump python3 python3-matplotlib
+  socat tcpdump python3 python3-matplotlib python3-yaml
   python3-canmatrix nodejs
   user-mode-linux can-utils kmod iproute2   # SocketCAN test in a UML guest (tests/daemon/can_vm)
 )

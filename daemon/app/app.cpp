@@ -8,7 +8,9 @@
 #include <optional>
 
 #include "drivers.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/log.hpp"
+#include "licd/daemon/pose_datagram.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/realtime.hpp"
 #include "licd/daemon/status_board.hpp"
@@ -120,6 +122,37 @@ void watch_health(SensorHealth& health, const DaemonConfig& c, RateLimiter& limi
   watch("camera", health.camera, c.camera.enabled);
 }
 
+// One journal line per change of the published health, with its cause.
+void journal_health(const PoseChannel& channel, HealthJournal& journal) {
+  const std::optional<PoseRecord> latest = channel.latest();
+  if (!latest) return;
+  const Health h = health_of(*latest);
+  if (auto line = journal.observe(h)) {
+    log_line(HealthJournal::is_warning(h) ? LogPriority::kWarning : LogPriority::kNotice, *line);
+  }
+}
+
+void register_health_state(StatusBoard& board, const PoseChannel& channel, const EstimatorLoop& loop) {
+  auto latest = [&channel] { return channel.latest(); };
+  board.add_text("health", "state", [latest, &loop] {
+    const auto p = latest();
+    if (!loop.initialized() || !p) return std::string(loop.counters().resets.load() > 0 ? "recovering" : "initializing");
+    return std::string(to_string(p->status));
+  });
+  board.add_text("health", "cause", [latest] {
+    const auto p = latest();
+    return p ? std::string(to_string(p->cause)) : std::string("waiting_for_init");
+  });
+  board.add_text("health", "sensors", [latest] {
+    const auto p = latest();
+    return p ? sensor_names(p->cause_sensors) : std::string();
+  });
+  board.add_text("health", "summary", [latest] {
+    const auto p = latest();
+    return p ? describe(health_of(*p)) : std::string("initializing");
+  });
+}
+
 }  // namespace
 
 int run_daemon(const AppOptions& o) {
@@ -167,6 +200,7 @@ int run_daemon(const AppOptions& o) {
     register_queue_status(board, "queues.camera_features", queues.features);
     register_health(board, health);
     loop.register_status(board);
+    register_health_state(board, channel, loop);
     poses.register_status(board);
     outputs->register_status(board);
     output_threads.register_status(board);
@@ -206,12 +240,14 @@ int run_daemon(const AppOptions& o) {
     const auto watchdog = SystemdNotifier::watchdog_interval();
     std::int64_t next_ping = 0;
     RateLimiter health_log(10, 1'000'000'000);
+    HealthJournal journal;
     for (;;) {
       if (status) status->serve(kTickMs);
       else std::this_thread::sleep_for(std::chrono::milliseconds(kTickMs));
       if (termination_requested(signals)) break;
       queues.wake();  // keeps the estimator loop's heartbeat going while sensors are silent
       watch_health(health, config, health_log);
+      journal_health(channel, journal);
       const std::int64_t now = monotonic_now_ns();
       if (watchdog && now >= next_ping && heartbeat.healthy(now, kHeartbeatMaxAgeNs)) {
         notifier.watchdog();

@@ -18,11 +18,7 @@ struct AppOptions {
   std::string trajectory_out; // --trajectory-out FILE: TUM lines of the filter updates
 };
 
-// Loads a daemon configuration (config/licd.yaml) or an estimator-only one (the keys of
-// config/estimator/*.yaml, as lic-sim writes next to a recording): a file without any of the
-// daemon's top-level sections is taken as the `estimator:` section of a default daemon config.
-// Throws config::ConfigError naming the key.
-DaemonConfig load_licd_config(const std::string& file);
+// load_licd_config (daemon_config.hpp) reads --config.
 
 int run_daemon(const AppOptions& options);
 int run_status(const std::string& socket_path);

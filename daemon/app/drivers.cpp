@@ -168,7 +168,7 @@ void LiveCamera::register_status(StatusBoard& board) {
 // --- camera front end -------------------------------------------------------------------------
 
 CameraThread::CameraThread(const DaemonConfig& config, const CameraIntrinsics& intrinsics, SensorQueues& queues)
-    : config_(config), queues_(queues), front_end_(intrinsics) {
+    : config_(config), queues_(queues), front_end_(intrinsics), image_monitor_(config.health) {
   vision::set_vision_threads(1);  // the tracker stays on this thread's core (and deterministic)
   thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
 }
@@ -189,7 +189,9 @@ void CameraThread::run(std::stop_token stop) {
     bool any = false;
     while (queues_.images.pop(image)) {
       any = true;
-      if (auto features = front_end_.track(image.value)) {
+      if (image_faulty(image.value)) {
+        // Not fused: a frozen driver's repeated buffer would pin the features in place.
+      } else if (auto features = front_end_.track(image.value)) {
         queues_.features.push({std::move(*features), image.order, image.ingest_ns});
         queues_.wake();
       } else {
@@ -201,8 +203,22 @@ void CameraThread::run(std::stop_token stop) {
   }
 }
 
+// Frozen (the same image again) or dark: counted, reported to the health monitor.
+bool CameraThread::image_faulty(const CameraFrame& frame) {
+  const GrayImage& img = frame.image;
+  if (!img.pixels) return false;
+  const ImageVerdict v = image_monitor_.observe(*img.pixels, img.width, img.height, static_cast<std::size_t>(img.stride));
+  if (v == ImageVerdict::kOk) return false;
+  (v == ImageVerdict::kFrozen ? frames_frozen_ : frames_dark_).fetch_add(1, std::memory_order_relaxed);
+  queues_.camera_fault_host_ns.store(frame.stamp.host_ns, std::memory_order_relaxed);
+  queues_.camera_fault.store(static_cast<std::uint8_t>(ImageMonitor::cause_of(v)), std::memory_order_release);
+  return true;
+}
+
 void CameraThread::register_status(StatusBoard& board) {
   board.add_counter("camera", "frames_rejected_by_tracker", &frames_rejected_);
+  board.add_counter("camera", "frames_frozen", &frames_frozen_);
+  board.add_counter("camera", "frames_dark", &frames_dark_);
 }
 
 // --- replay -----------------------------------------------------------------------------------

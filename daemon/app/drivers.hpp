@@ -18,6 +18,7 @@
 #include <string>
 #include <thread>
 
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/sensor_health.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd/drivers/common/clock_translator.hpp"
@@ -91,11 +92,14 @@ class CameraThread {
 
  private:
   void run(std::stop_token stop);
+  bool image_faulty(const CameraFrame& frame);
 
   const DaemonConfig& config_;
   SensorQueues& queues_;
   pipeline::CameraFrontEnd front_end_;
+  ImageMonitor image_monitor_;
   std::atomic<std::uint64_t> frames_rejected_{0};
+  std::atomic<std::uint64_t> frames_frozen_{0}, frames_dark_{0};
   std::jthread thread_;
 };
 

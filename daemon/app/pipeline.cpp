@@ -40,7 +40,8 @@ EstimatorLoop::EstimatorLoop(const DaemonConfig& config, estimator::EstimatorCon
       queues_(queues),
       snapshots_(snapshots),
       heartbeat_(heartbeat),
-      estimator_(std::make_unique<estimator::Estimator>(estimator_config_)) {
+      estimator_(std::make_unique<estimator::Estimator>(estimator_config_)),
+      health_monitor_(config.health) {
   if (!trajectory_out.empty()) {
     trajectory_.open(trajectory_out);
     if (!trajectory_) throw std::runtime_error("cannot write " + trajectory_out);
@@ -100,13 +101,12 @@ bool EstimatorLoop::feed_next() {
     feed_imu(*imu_head_);
     imu_head_.reset();
   } else if (o_sweep < o_frame) {
-    const std::int64_t t0 = monotonic_now_ns();
-    record(estimator_->feed_lidar(sweep_head_->value), t0);
-    counters_.sweeps_fed.fetch_add(1, std::memory_order_relaxed);
+    feed_sweep(*sweep_head_);
     sweep_head_.reset();
     publish_snapshot();
   } else {
     const std::int64_t t0 = monotonic_now_ns();
+    health_monitor_.on_frame(frame_head_->value.t_cam, static_cast<int>(frame_head_->value.features.size()));
     record(estimator_->feed_camera(frame_head_->value), t0);
     counters_.frames_fed.fetch_add(1, std::memory_order_relaxed);
     frame_head_.reset();
@@ -115,16 +115,36 @@ bool EstimatorLoop::feed_next() {
   return true;
 }
 
+// A sweep that starts before the previous one has half finished cannot come from one sensor
+// (a duplicate, an older copy interleaved, a second sensor): not fused, reported.
+void EstimatorLoop::feed_sweep(const Queued<LidarSweep>& s) {
+  const double t_start = s.value.stamp.seconds();
+  double span = 0;
+  for (const LidarPoint& p : s.value.points) span = std::max(span, static_cast<double>(p.time_offset_s));
+  if (!sweep_order_.accept(t_start, span)) {
+    counters_.sweeps_rejected_order.fetch_add(1, std::memory_order_relaxed);
+    health_monitor_.on_sensor_fault(kSensorLidar, HealthCause::kLidarExcessRate, estimator_->state().time);
+    return;
+  }
+  const std::int64_t t0 = monotonic_now_ns();
+  record(estimator_->feed_lidar(s.value), t0);
+  counters_.sweeps_fed.fetch_add(1, std::memory_order_relaxed);
+}
+
 void EstimatorLoop::feed_imu(const Queued<ImuSample>& s) {
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.sensor_timeout_s * 1e9);
-  if (last_imu_ns_ != INT64_MIN && s.value.stamp.host_ns - last_imu_ns_ > timeout_ns) reinitialize();
+  if (last_imu_ns_ != INT64_MIN && s.value.stamp.host_ns - last_imu_ns_ > timeout_ns) {
+    reinitialize(HealthCause::kSensorSilent);
+  }
   last_imu_ns_ = std::max(last_imu_ns_, s.value.stamp.host_ns);
   const std::int64_t t0 = monotonic_now_ns();
   const estimator::FeedResult r = estimator_->feed_imu(s.value);
   counters_.imu_fed.fetch_add(1, std::memory_order_relaxed);
   record(r, t0);
   initialized_.store(estimator_->initialized(), std::memory_order_release);
-  if (estimator_->initialized() && !is_finite(estimator_->state())) reinitialize();  // last line of defence
+  if (estimator_->initialized() && !is_finite(estimator_->state())) {
+    reinitialize(HealthCause::kNonFinite);  // last line of defence
+  }
   publish_snapshot();
 }
 
@@ -139,6 +159,8 @@ void EstimatorLoop::publish_snapshot() {
   FilterSnapshot snap;
   snap.initialized = init;
   snap.reset_counter = reset_counter_;
+  snap.reset_cause = reset_cause_;
+  snap.filter_health = health_monitor_.finding(st.time);
   snap.lidar_update_t = lidar_update_t_;
   snap.camera_update_t = camera_update_t_;
   if (init) {
@@ -156,18 +178,46 @@ void EstimatorLoop::publish_snapshot() {
 }
 
 // A new filter from scratch: it initializes again from the IMU (static or moving, per config).
-void EstimatorLoop::reinitialize() {
+void EstimatorLoop::reinitialize(HealthCause why) {
   estimator_ = std::make_unique<estimator::Estimator>(estimator_config_);
+  health_monitor_ = FilterHealthMonitor(config_.health);
   ++reset_counter_;
+  reset_cause_ = why;
   counters_.resets.fetch_add(1, std::memory_order_relaxed);
   initialized_.store(false, std::memory_order_release);
   snapshot_t_ = -1e300;
   lidar_update_t_ = camera_update_t_ = -std::numeric_limits<double>::infinity();
   publish_snapshot();  // the pose thread stops until the new filter has initialized
-  log_line(LogPriority::kWarning, "estimator: re-initializing (IMU gap or non-finite estimate)");
+  log_line(LogPriority::kWarning, std::string("estimator: re-initializing (") + std::string(to_string(why)) + ")");
+}
+
+// The filter monitors see every update (docs/health.md).
+void EstimatorLoop::watch_health(const estimator::FeedResult& r) {
+  const double t = estimator_->state().time;
+  for (const auto& s : r.lidar) {
+    if (!s.processed) continue;
+    const int candidates = s.msckf_candidates + s.slam_planes_used + s.slam_rejected_chi2;
+    health_monitor_.on_update(kSensorLidar, t, candidates, s.msckf_rejected_chi2 + s.slam_rejected_chi2);
+    health_monitor_.on_lidar_degeneracy(t, s.unmeasured_inG);
+  }
+  for (const auto& v : r.visual) {
+    const int candidates = v.msckf.candidates + v.slam.candidates;
+    health_monitor_.on_update(kSensorCamera, t, candidates, v.msckf.rejected_chi2 + v.slam.rejected_chi2);
+  }
+  const std::int64_t fault_ns = queues_.camera_fault_host_ns.load(std::memory_order_relaxed);
+  if (fault_ns != camera_fault_seen_ns_) {
+    camera_fault_seen_ns_ = fault_ns;
+    const auto cause = static_cast<HealthCause>(queues_.camera_fault.load(std::memory_order_acquire));
+    health_monitor_.on_sensor_fault(kSensorCamera, cause, nanoseconds_to_seconds(fault_ns));
+  }
+  if (r.updates.empty() || !estimator_->initialized()) return;
+  const estimator::State& st = estimator_->state();
+  const estimator::PoseEstimate& e = r.updates.back();
+  health_monitor_.on_state(t, st.imu.v_IinG, st.imu.b_a, st.imu.b_g, e.covariance.bottomRightCorner<3, 3>());
 }
 
 void EstimatorLoop::record(const estimator::FeedResult& r, std::int64_t t0_ns) {
+  watch_health(r);
   // Contributed: a processed sweep, a frame with measurement rows applied; at the filter's
   // time after the feed (that of its last update, the sweep's / frame's clone).
   if (!r.lidar.empty()) {
@@ -205,6 +255,7 @@ void EstimatorLoop::register_status(StatusBoard& board) {
   board.add_counter("estimator", "camera_updates", &counters_.camera_updates);
   board.add_counter("estimator", "snapshots", &counters_.snapshots);
   board.add_counter("estimator", "resets", &counters_.resets);
+  board.add_counter("estimator", "sweeps_rejected_order", &counters_.sweeps_rejected_order);
   board.add_counter("estimator", "last_update_us", &counters_.last_update_us);
   board.add_counter("estimator", "max_update_us", &counters_.max_update_us);
   board.add_text("estimator", "state", [this] { return std::string(initialized() ? "tracking" : "initializing"); });

@@ -29,6 +29,7 @@
 #include "licd/core/estimator/estimator.hpp"
 #include "licd/core/measurements.hpp"
 #include "licd/daemon/daemon_config.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/latency_histogram.hpp"
 #include "licd/daemon/latest_pose.hpp"
 #include "licd/daemon/log.hpp"
@@ -76,6 +77,10 @@ class SensorQueues {
   SensorQueue<Queued<CameraFrame>> images;                // camera driver -> camera thread
   SensorQueue<Queued<estimator::FeatureFrame>> features;  // camera thread -> estimator
   std::atomic<std::uint64_t> images_done{0};              // images the camera thread finished
+  // The camera thread's latest image fault (ImageMonitor: frozen / dark; not fused), for the
+  // estimator loop's health monitor: its HealthCause and the image's host time.
+  std::atomic<std::uint8_t> camera_fault{0};
+  std::atomic<std::int64_t> camera_fault_host_ns{INT64_MIN};
   WakeTicket estimator_wake, camera_wake, pose_wake;
 
   // Tags a measurement with the next arrival order and the current time.
@@ -114,7 +119,9 @@ struct FilterSnapshot {
   double lidar_update_t = -std::numeric_limits<double>::infinity();   // filter time of the latest
   double camera_update_t = -std::numeric_limits<double>::infinity();  // LiDAR / camera update
   std::uint8_t reset_counter = 0;
+  HealthCause reset_cause = HealthCause::kReinitialized;  // why the latest re-initialization
   bool initialized = false;
+  Finding filter_health;  // FilterHealthMonitor's finding at t
 };
 using SnapshotChannel = SeqLockSnapshot<FilterSnapshot>;
 
@@ -123,6 +130,7 @@ struct EstimatorLoopCounters {
   std::atomic<std::uint64_t> updates{0}, lidar_updates{0}, camera_updates{0};
   std::atomic<std::uint64_t> snapshots{0};
   std::atomic<std::uint64_t> resets{0};          // re-initializations (reset_counter bumps)
+  std::atomic<std::uint64_t> sweeps_rejected_order{0};  // overlapping / older sweeps, not fused
   std::atomic<std::uint64_t> last_update_us{0};  // duration of the latest feed with an update
   std::atomic<std::uint64_t> max_update_us{0};
 };
@@ -149,9 +157,13 @@ class EstimatorLoop {
   bool step();  // feeds what the queues hold, in arrival order; false when nothing was there
   bool feed_next();
   void feed_imu(const Queued<ImuSample>& s);
-  void reinitialize();
+  // Starts a new filter (reset_counter + 1); the pose thread's health machine reports
+  // recovering, with `why`, until it has tracked for health.recovery_hold_s.
+  void reinitialize(HealthCause why);
   void publish_snapshot();
   void record(const estimator::FeedResult& r, std::int64_t t0_ns);
+  void feed_sweep(const Queued<LidarSweep>& s);
+  void watch_health(const estimator::FeedResult& r);
 
   const DaemonConfig& config_;
   estimator::EstimatorConfig estimator_config_;
@@ -171,6 +183,10 @@ class EstimatorLoop {
   double camera_update_t_ = -std::numeric_limits<double>::infinity();
   bool snapshot_initialized_ = false;
   std::uint8_t reset_counter_ = 0;
+  HealthCause reset_cause_ = HealthCause::kReinitialized;
+  FilterHealthMonitor health_monitor_;
+  SweepOrderMonitor sweep_order_;
+  std::int64_t camera_fault_seen_ns_ = INT64_MIN;
   EstimatorLoopCounters counters_;
   std::atomic<bool> stop_{false}, drain_{true}, initialized_{false};
   std::thread thread_;

@@ -36,6 +36,7 @@ PoseThread::PoseThread(const DaemonConfig& config, const estimator::EstimatorCon
       channel_(channel),
       outputs_(outputs),
       health_(health),
+      health_machine_(config.health),
       propagator_(estimator_config_.imu, estimator_config_.imu_max_gap_s, false),
       enabled_mask_(enabled_sensors(config)) {}
 
@@ -158,8 +159,19 @@ PoseRecord PoseThread::make_record(const FilterSnapshot& snap, bool new_snapshot
   Eigen::Map<Eigen::Vector3d>(rec.w_inI.data()) = s.value.w_m - x0.b_g;
   // The latest filter covariance, not propagated (as Estimator::imu_rate_pose).
   pose_covariance(rec) = Eigen::Map<const Eigen::Matrix<double, 6, 6>>(snap.covariance.data());
-  rec.status = health_.status(enabled_mask_, now);
   rec.sensors = contributing_sensors(t, snap.lidar_update_t, snap.camera_update_t, config_.contribution_window_s);
+  HealthInputs in;
+  in.t = t;
+  in.initialized = snap.initialized;
+  in.reset_counter = snap.reset_counter;
+  in.reset_cause = snap.reset_cause;
+  in.enabled = enabled_mask_;
+  in.alive = health_.alive_mask(now);
+  in.contributing = rec.sensors;
+  in.filter = snap.filter_health;
+  in.finite = x.p_IinG.allFinite() && x.v_IinG.allFinite() && x.R_ItoG.allFinite();
+  set_health(rec, health_machine_.update(in));
+  rec = to_body_frame(rec, config_.output_frame);  // identity: unchanged
   rec.reset_counter = snap.reset_counter;
   rec.ingest_ns = s.ingest_ns;
   poses_published_.fetch_add(1, std::memory_order_relaxed);

@@ -18,6 +18,7 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/imu_propagator.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/latency_histogram.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/sensor_health.hpp"
@@ -60,6 +61,7 @@ class PoseThread {
   PoseChannel& channel_;
   PoseOutputs& outputs_;
   SensorHealth& health_;
+  HealthStateMachine health_machine_;  // one Health per record (docs/health.md)
   estimator::ImuPropagator propagator_;
   std::uint8_t enabled_mask_ = 0;
   std::int64_t last_ns_ = INT64_MIN;            // host stamp of the previous sample

@@ -10,5 +10,5 @@ add_library(licd_pipeline STATIC
 add_library(licd::pipeline ALIAS licd_pipeline)
 target_include_directories(licd_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(licd_pipeline PUBLIC licd::core licd::vision licd::recording licd::xsens licd::vlp16
-                                           licd::driver_common licd::camera_io)
+                                           licd::driver_common licd::camera_io licd::daemon_support)
 licd_set_warnings(licd_pipeline)

@@ -18,9 +18,16 @@ std::vector<CanSignalSpec> status_signals(std::uint8_t seq_bits) {
           {"ResetCounter", 24, 8, false, 1}, {"PoseSeq", 32, seq_bits, false, 1}};
 }
 
+// The health cause (HealthCause) and the sensors it names (bits imu, lidar, camera).
+std::vector<CanSignalSpec> with_cause(std::vector<CanSignalSpec> signals, std::uint16_t start) {
+  signals.push_back({"Cause", start, 8, false, 1});
+  signals.push_back({"CauseSensors", static_cast<std::uint16_t>(start + 8), 3, false, 1});
+  return signals;
+}
+
 std::vector<CanMessageSpec> make_classic() {
   return {
-      {"LICD_Status", 0x300, 8, false, 0x300, status_signals(16)},
+      {"LICD_Status", 0x300, 8, false, 0x300, with_cause(status_signals(16), 48)},
       {"LICD_PositionXY", 0x301, 8, false, 0x301,
        {{"PosX", 16, 24, true, 0.01}, {"PosY", 40, 24, true, 0.01}}},
       {"LICD_PositionZ", 0x302, 8, false, 0x302,
@@ -46,7 +53,8 @@ CanMessageSpec make_fd() {
       {"Yaw", 224, 16, true, 0.01},       {"VelX", 240, 16, true, 0.01},
       {"VelY", 256, 16, true, 0.01},      {"VelZ", 272, 16, true, 0.01},
       {"PosStdX", 288, 16, false, 0.001}, {"PosStdY", 304, 16, false, 0.001},
-      {"PosStdZ", 320, 16, false, 0.001}, {"YawStd", 336, 16, false, 0.01}};
+      {"PosStdZ", 320, 16, false, 0.001}, {"YawStd", 336, 16, false, 0.01},
+      {"Cause", 352, 8, false, 1},        {"CauseSensors", 360, 3, false, 1}};
   m.signals.insert(m.signals.end(), rest.begin(), rest.end());
   return m;
 }
@@ -85,6 +93,8 @@ CanPhysicalValues can_physical_values(const PoseRecord& pose, bool fd) {
   v["SensorLidar"] = (pose.sensors & kSensorLidar) ? 1 : 0;
   v["SensorCamera"] = (pose.sensors & kSensorCamera) ? 1 : 0;
   v["ResetCounter"] = pose.reset_counter;
+  v["Cause"] = static_cast<double>(pose.cause);
+  v["CauseSensors"] = pose.cause_sensors & kKnownSensorBits;
   v["PoseSeq"] = fd ? pose.sequence : (pose.sequence & 0xFFFFu);
   const auto ms = static_cast<std::uint64_t>(std::max<std::int64_t>(pose.monotonic_ns, 0) / 1'000'000);
   v["TimeMs"] = static_cast<double>(fd ? (ms & 0xFFFFFFFFu) : (ms & 0xFFFFFFu));

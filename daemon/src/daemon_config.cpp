@@ -2,7 +2,9 @@
 
 #include <arpa/inet.h>
 
+#include <array>
 #include <charconv>
+#include <string_view>
 
 namespace licd::daemon {
 namespace {
@@ -66,30 +68,118 @@ void read_sensors(MapReader m, DaemonConfig& c) {
   c.camera.queue = read_queue(camera.child("queue"), c.camera.queue);
 }
 
-Extrinsic read_extrinsic(MapReader m, const std::string& x, const std::string& dt_key) {
-  Extrinsic e;
-  const auto q = m.numbers<4>("q_Ito" + x + "_wxyz", -1.0, 1.0, std::array<double, 4>{1, 0, 0, 0});
-  const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
-  if (std::abs(quat.norm() - 1.0) > 1e-3) {
-    m.error("q_Ito" + x + "_wxyz", "expected a unit quaternion (norm 1 +- 1e-3), got norm " +
-                                      config::format_number(quat.norm()));
-  } else {
-    e.q_ItoX = quat.normalized();
-  }
-  const auto p = m.numbers<3>("p_Iin" + x, -10.0, 10.0, std::array<double, 3>{0, 0, 0});
-  e.p_IinX = Eigen::Vector3d(p[0], p[1], p[2]);
-  e.dt_XtoI = m.number(dt_key, -1.0, 1.0, 0.0);
-  return e;
+// True when the `estimator:` sub-tree writes the dotted key itself. (Recursive: assigning a
+// YAML::Node would overwrite the tree, not rebind the handle.)
+bool node_sets(const YAML::Node& node, const std::string& dotted) {
+  if (!node.IsDefined() || !node.IsMap()) return false;
+  const std::size_t dot = dotted.find('.');
+  if (dot == std::string::npos) return static_cast<bool>(node[dotted]);
+  const YAML::Node child = node[dotted.substr(0, dot)];
+  return node_sets(child, dotted.substr(dot + 1));
 }
 
-void read_noise(MapReader m, NoiseConfig& n) {
+bool estimator_sets(const YAML::Node& estimator, const std::string& dotted) {
+  return estimator.IsDefined() && node_sets(estimator, dotted);
+}
+
+// One rig configuration: a value written in `extrinsics:` / `noise:` replaces the estimator's
+// (its `estimator:` key or default); writing the same quantity in both places is an error, so
+// that no section is read and then ignored. Absent keys keep the estimator's value.
+class RigReader {
+ public:
+  explicit RigReader(const YAML::Node& estimator) : estimator_(estimator) {}
+
+  // `key` in `m` overrides estimator key `estimator_key` (held in `value`). Returns whether it did.
+  bool number(MapReader& m, const std::string& key, double lo, double hi, const std::string& estimator_key,
+              double& value) {
+    if (!m.has(key)) return false;
+    const double read = m.number(key, lo, hi, value);
+    if (conflict(m, key, estimator_key)) return false;
+    value = read;
+    return true;
+  }
+  template <std::size_t N>
+  bool numbers(MapReader& m, const std::string& key, double lo, double hi, const std::string& estimator_key,
+               std::array<double, N>& value) {
+    if (!m.has(key)) return false;
+    const std::array<double, N> read = m.numbers<N>(key, lo, hi, value);
+    if (conflict(m, key, estimator_key)) return false;
+    value = read;
+    return true;
+  }
+
+ private:
+  bool conflict(MapReader& m, const std::string& key, const std::string& estimator_key) {
+    if (!estimator_sets(estimator_, estimator_key)) return false;
+    m.error(key, "also set as estimator." + estimator_key + "; write the rig's value in one place");
+    return true;
+  }
+  const YAML::Node& estimator_;
+};
+
+// extrinsics.<sensor> -> estimator <sensor>.calibration (R_XtoI, p_IinX, dt_XtoI).
+void read_extrinsic(MapReader m, RigReader& rig, const std::string& x, const std::string& sensor,
+                    estimator::CalibrationConfig& calib) {
+  const std::string prefix = sensor + ".calibration.";
+  const Eigen::Quaterniond q_ItoX(calib.R_StoI.transpose());
+  std::array<double, 4> q{q_ItoX.w(), q_ItoX.x(), q_ItoX.y(), q_ItoX.z()};
+  const std::string q_key = "q_Ito" + x + "_wxyz";
+  if (rig.numbers<4>(m, q_key, -1.0, 1.0, prefix + "R_" + x + "toI", q)) {
+    const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+    if (std::abs(quat.norm() - 1.0) > 1e-3) {
+      m.error(q_key, "expected a unit quaternion (norm 1 +- 1e-3), got norm " + config::format_number(quat.norm()));
+    } else {
+      calib.R_StoI = quat.normalized().toRotationMatrix().transpose();
+    }
+  }
+  std::array<double, 3> p{calib.p_IinS.x(), calib.p_IinS.y(), calib.p_IinS.z()};
+  if (rig.numbers<3>(m, "p_Iin" + x, -10.0, 10.0, prefix + "p_Iin" + x, p)) calib.p_IinS = Eigen::Vector3d(p[0], p[1], p[2]);
+  rig.number(m, "dt_" + x + "toI", -1.0, 1.0, prefix + "dt_" + x + "toI", calib.dt_StoI);
+}
+
+void read_noise(MapReader m, RigReader& rig, estimator::EstimatorConfig& e) {
   MapReader imu = m.child("imu");
-  n.sigma_a = imu.number("sigma_a", 1e-9, 10, n.sigma_a);
-  n.sigma_g = imu.number("sigma_g", 1e-9, 10, n.sigma_g);
-  n.sigma_ba = imu.number("sigma_ba", 1e-12, 10, n.sigma_ba);
-  n.sigma_bg = imu.number("sigma_bg", 1e-12, 10, n.sigma_bg);
-  n.sigma_lidar_point = m.child("lidar").number("sigma_point", 1e-6, 10, n.sigma_lidar_point);
-  n.sigma_pixel = m.child("camera").number("sigma_pixel", 1e-3, 100, n.sigma_pixel);
+  rig.number(imu, "sigma_a", 1e-9, 10, "imu.accel_noise_density", e.imu.accel_noise_density);
+  rig.number(imu, "sigma_g", 1e-9, 10, "imu.gyro_noise_density", e.imu.gyro_noise_density);
+  rig.number(imu, "sigma_ba", 1e-12, 10, "imu.accel_random_walk", e.imu.accel_random_walk);
+  rig.number(imu, "sigma_bg", 1e-12, 10, "imu.gyro_random_walk", e.imu.gyro_random_walk);
+  MapReader lidar = m.child("lidar");
+  rig.number(lidar, "sigma_point", 1e-5, 10, "lidar.point_noise_m", e.lidar.point_noise_m);
+  MapReader camera = m.child("camera");
+  rig.number(camera, "sigma_pixel", 1e-3, 100, "camera.pixel_noise_px", e.camera.pixel_noise_px);
+}
+
+// The DaemonConfig's rig view: what the estimator will use.
+Extrinsic extrinsic_of(const estimator::CalibrationConfig& calib) {
+  Extrinsic x;
+  x.q_ItoX = Eigen::Quaterniond(calib.R_StoI.transpose()).normalized();
+  x.p_IinX = calib.p_IinS;
+  x.dt_XtoI = calib.dt_StoI;
+  return x;
+}
+
+NoiseConfig noise_of(const estimator::EstimatorConfig& e) {
+  NoiseConfig n;
+  n.sigma_a = e.imu.accel_noise_density;
+  n.sigma_g = e.imu.gyro_noise_density;
+  n.sigma_ba = e.imu.accel_random_walk;
+  n.sigma_bg = e.imu.gyro_random_walk;
+  n.sigma_lidar_point = e.lidar.point_noise_m;
+  n.sigma_pixel = e.camera.pixel_noise_px;
+  return n;
+}
+
+void read_rig(MapReader& top, DaemonConfig& c) {
+  RigReader rig(c.estimator);
+  {
+    MapReader ex = top.child("extrinsics");
+    read_extrinsic(ex.child("lidar"), rig, "L", "lidar", c.estimator_config.lidar.calibration);
+    read_extrinsic(ex.child("camera"), rig, "C", "camera", c.estimator_config.camera.calibration);
+  }
+  read_noise(top.child("noise"), rig, c.estimator_config);
+  c.lidar_extrinsic = extrinsic_of(c.estimator_config.lidar.calibration);
+  c.camera_extrinsic = extrinsic_of(c.estimator_config.camera.calibration);
+  c.noise = noise_of(c.estimator_config);
 }
 
 void read_outputs(MapReader m, DaemonConfig& c) {
@@ -140,6 +230,40 @@ void read_realtime(MapReader m, RealtimeConfig& r) {
   r.outputs = read_thread(m.child("outputs"));
 }
 
+void read_output_frame(MapReader m, BodyFrame& b) {
+  const auto q = m.numbers<4>("q_ItoB_wxyz", -1.0, 1.0, std::array<double, 4>{1, 0, 0, 0});
+  const Eigen::Quaterniond quat(q[0], q[1], q[2], q[3]);
+  if (std::abs(quat.norm() - 1.0) > 1e-3) {
+    m.error("q_ItoB_wxyz", "expected a unit quaternion (norm 1 +- 1e-3), got norm " + config::format_number(quat.norm()));
+  } else {
+    b.q_ItoB = quat.normalized();
+  }
+  const auto p = m.numbers<3>("p_IinB", -100.0, 100.0, std::array<double, 3>{0, 0, 0});
+  b.p_IinB = Eigen::Vector3d(p[0], p[1], p[2]);
+}
+
+void read_health(MapReader m, HealthLimits& h) {
+  h.max_speed_mps = m.number("max_speed_mps", 0.1, 1000, h.max_speed_mps);
+  h.max_accel_bias = m.number("max_accel_bias", 0.01, 100, h.max_accel_bias);
+  h.max_gyro_bias = m.number("max_gyro_bias", 0.001, 10, h.max_gyro_bias);
+  h.max_position_sigma_m = m.number("max_position_sigma_m", 0.001, 1000, h.max_position_sigma_m);
+  h.lost_position_sigma_m = m.number("lost_position_sigma_m", 0.001, 10000, h.lost_position_sigma_m);
+  h.rejection_window_s = m.number("rejection_window_s", 0.1, 60, h.rejection_window_s);
+  h.max_rejection_rate = m.number("max_rejection_rate", 0.01, 1, h.max_rejection_rate);
+  h.min_rejection_candidates = static_cast<int>(m.integer("min_rejection_candidates", 1, 100000, h.min_rejection_candidates));
+  h.min_features = static_cast<int>(m.integer("min_features", 0, 10000, h.min_features));
+  h.starvation_s = m.number("starvation_s", 0.05, 60, h.starvation_s);
+  h.fault_hold_s = m.number("fault_hold_s", 0.05, 60, h.fault_hold_s);
+  h.imu_only_timeout_s = m.number("imu_only_timeout_s", 0.05, 600, h.imu_only_timeout_s);
+  h.recovery_hold_s = m.number("recovery_hold_s", 0, 600, h.recovery_hold_s);
+  h.frozen_frames = static_cast<int>(m.integer("frozen_frames", 2, 1000, h.frozen_frames));
+  h.dark_mean = m.number("dark_mean", 0, 255, h.dark_mean);
+  if (h.lost_position_sigma_m < h.max_position_sigma_m) {
+    m.error("lost_position_sigma_m", "must be at least max_position_sigma_m (" +
+                                         config::format_number(h.max_position_sigma_m) + ")");
+  }
+}
+
 // The estimator validates its own options (licd/core/estimator/config.hpp); its message names
 // the key inside the sub-tree.
 void validate_estimator(DaemonConfig& c, config::Issues& issues) {
@@ -161,16 +285,13 @@ DaemonConfig parse_daemon_config(const YAML::Node& root) {
   {
     MapReader top(root, "", issues);
     read_sensors(top.child("sensors"), c);
-    {
-      MapReader ex = top.child("extrinsics");
-      c.lidar_extrinsic = read_extrinsic(ex.child("lidar"), "L", "dt_LtoI");
-      c.camera_extrinsic = read_extrinsic(ex.child("camera"), "C", "dt_CtoI");
-    }
-    read_noise(top.child("noise"), c.noise);
     c.estimator = top.opaque("estimator");
     validate_estimator(c, issues);
+    read_rig(top, c);  // after the estimator: its values are the defaults
     read_outputs(top.child("outputs"), c);
     read_realtime(top.child("realtime"), c.realtime);
+    read_health(top.child("health"), c.health);
+    read_output_frame(top.child("output_frame"), c.output_frame);
     {
       MapReader status = top.child("status");
       c.status_socket = status.string("socket", c.status_socket);
@@ -194,6 +315,36 @@ YAML::Node load_yaml_file(const std::string& file) {
 }
 
 DaemonConfig load_daemon_config(const std::string& file) { return parse_daemon_config(load_yaml_file(file)); }
+
+namespace {
+
+constexpr std::array<std::string_view, 9> kDaemonSections = {"sensors",  "extrinsics", "noise",  "estimator",
+                                                             "outputs",  "realtime",   "status", "health",
+                                                             "output_frame"};
+
+bool is_daemon_config(const YAML::Node& root) {
+  if (!root.IsMap()) return true;  // let the daemon's validator report the type error
+  for (const auto& kv : root) {
+    const auto key = kv.first.as<std::string>("");
+    for (const auto s : kDaemonSections) {
+      if (key == s) return true;
+    }
+  }
+  return root.size() == 0;
+}
+
+}  // namespace
+
+DaemonConfig load_licd_config(const std::string& file) {
+  const YAML::Node root = load_yaml_file(file);
+  if (is_daemon_config(root)) return parse_daemon_config(root);
+  YAML::Node wrapped(YAML::NodeType::Map);
+  wrapped["estimator"] = root;
+  DaemonConfig c = parse_daemon_config(wrapped);
+  c.camera.enabled = c.estimator_config.camera.enabled;  // the file's own sensor switches
+  c.lidar.enabled = c.estimator_config.lidar.enabled;
+  return c;
+}
 
 std::optional<HostPort> parse_host_port(const std::string& text) {
   const auto colon = text.rfind(':');

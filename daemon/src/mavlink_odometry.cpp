@@ -50,14 +50,23 @@ std::array<float, 21> velocity_covariance_frd(const PoseRecord& pose, const Eige
 
 }  // namespace
 
-std::int8_t odometry_quality(TrackingStatus status) {
-  switch (status) {
-    case TrackingStatus::kTracking: return 100;
-    case TrackingStatus::kDegraded: return 50;
-    case TrackingStatus::kInitializing: return 0;
-    case TrackingStatus::kLost: return -1;
-  }
-  return -1;
+// MAVLink: -1 failed, 0 unknown, 1 worst .. 100 best. Failed: lost or no finite pose. Unknown:
+// no estimate yet, or only the IMU contributing beyond health.imu_only_timeout_s (dead
+// reckoning must not be fused as vision). Otherwise from the position uncertainty: 100 at a
+// largest 1-sigma of 1 cm or less, 1 at 1 m or more, logarithmic between; a degraded estimate
+// at most 50, a recovering one at most 25.
+std::int8_t odometry_quality(const PoseRecord& pose) {
+  if (pose.status == TrackingStatus::kLost) return -1;
+  if (pose.status == TrackingStatus::kInitializing || pose.cause == HealthCause::kImuOnly) return 0;
+  const auto P = pose_covariance(pose);
+  const double var = P.diagonal().tail<3>().maxCoeff();
+  if (!p_IinG(pose).allFinite() || !std::isfinite(var) || var < 0) return -1;
+  const double sigma = std::max(std::sqrt(var), 1e-6);
+  double q = 100.0 - 99.0 * (std::log10(sigma) + 2.0) / 2.0;
+  q = std::clamp(q, 1.0, 100.0);
+  if (pose.status == TrackingStatus::kDegraded) q = std::min(q, 50.0);
+  if (pose.status == TrackingStatus::kRecovering) q = std::min(q, 25.0);
+  return static_cast<std::int8_t>(std::lround(q));
 }
 
 MavlinkOdometry odometry_from_pose(const PoseRecord& pose) {
@@ -83,7 +92,7 @@ MavlinkOdometry odometry_from_pose(const PoseRecord& pose) {
   m.pose_covariance = pose_covariance_frd(pose, rpy);
   m.velocity_covariance = velocity_covariance_frd(pose, R_ItoG);
   m.reset_counter = pose.reset_counter;
-  m.quality = odometry_quality(pose.status);
+  m.quality = odometry_quality(pose);
   return m;
 }
 

@@ -47,7 +47,18 @@ CheckedPose PoseStreamChecker::feed(std::span<const std::uint8_t> datagram) {
   }
   ++stats_.valid;
   track_sequence(pose);
+  track_health(pose);
   return pose;
+}
+
+// A change of state, cause or named sensors (the unmeasured direction's wobble is no change).
+void PoseStreamChecker::track_health(CheckedPose& pose) {
+  if (!pose.record) return;
+  Health h = health_of(*pose.record);
+  h.unconstrained_inG = {};
+  pose.health_changed = !last_health_ || !(*last_health_ == h);
+  if (pose.health_changed) ++stats_.health_changes;
+  last_health_ = h;
 }
 
 void PoseStreamChecker::track_sequence(CheckedPose& pose) {

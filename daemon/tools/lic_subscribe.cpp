@@ -109,6 +109,10 @@ int main(int argc, char** argv) {
         continue;
       }
       if (pose.gap > 0) std::fprintf(stderr, "lic-subscribe: %u poses lost before seq %u\n", pose.gap, pose.sequence);
+      if (pose.health_changed) {
+        std::fprintf(stderr, "lic-subscribe: seq %u health %s\n", pose.sequence,
+                     licd::daemon::describe(licd::daemon::health_of(*pose.record)).c_str());
+      }
       if (!o.quiet && checker.stats().valid % o.every == 0) print_pose(pose, bytes);
     }
   } catch (const std::exception& e) {

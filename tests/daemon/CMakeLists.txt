@@ -4,7 +4,7 @@ licd_add_test(test_daemon_outputs
   LIBS licd::outputs)
 licd_add_test(test_daemon_support
   SOURCES test_daemon_config.cpp test_sensor_queue.cpp test_daemon_runtime.cpp test_pose_outputs.cpp
-          test_sensor_health.cpp
+          test_sensor_health.cpp test_health.cpp test_body_frame.cpp
   LIBS licd::daemon_support licd::outputs)
 # Boost.Asio 1.74 trips g++ 12's -Wnull-dereference (see daemon/CMakeLists.txt).
 set_source_files_properties(test_udp_sender.cpp output_fixture.cpp test_pose_outputs.cpp
@@ -84,3 +84,13 @@ endif()
 
 # SocketCAN in a user-mode Linux guest: licd's CAN output on vcan0, decoded by canmatrix.
 add_subdirectory(can_vm)
+
+# One rig configuration (issue 14): every extrinsic and noise value of licd.yaml changes the
+# trajectory in lic-replay and licd --replay; lic-replay's default sensors follow the config.
+if(TARGET lic-replay AND TARGET lic-sim AND LICD_PYTHON3)
+  add_test(NAME daemon_rig_config_reaches_estimator
+           COMMAND ${LICD_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/e2e_rig_config.py
+                   $<TARGET_FILE:lic-sim> $<TARGET_FILE:lic-replay> $<TARGET_FILE:licd>
+                   ${CMAKE_CURRENT_BINARY_DIR}/e2e_rig_config)
+  set_tests_properties(daemon_rig_config_reaches_estimator PROPERTIES TIMEOUT 600)
+endif()

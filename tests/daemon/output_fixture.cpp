@@ -54,11 +54,14 @@ std::vector<PoseRecord> poses() {
   out.push_back(test::sample_pose(1));
   PoseRecord init = test::sample_pose(2);
   init.status = TrackingStatus::kInitializing;  // quality 0: the payload gets truncated
+  init.cause = HealthCause::kWaitingForInit;
   init.reset_counter = 0;
   out.push_back(init);
   PoseRecord lost = test::sample_pose(3);
   lost.status = TrackingStatus::kLost;
   lost.reset_counter = 4;
+  lost.cause = HealthCause::kSensorSilent;
+  lost.cause_sensors = kSensorImu;
   lost.cov_v_IinG.fill(std::nan(""));
   out.push_back(lost);
   PoseRecord far = test::sample_pose(4);

@@ -25,6 +25,7 @@ inline PoseRecord sample_pose(std::uint32_t sequence = 42) {
   pose_covariance(r) = a * a.transpose() + 1e-4 * Eigen::Matrix<double, 6, 6>::Identity();
   r.cov_v_IinG = {0.04, 0.001, 0, 0.001, 0.09, 0, 0, 0, 0.16};
   r.status = TrackingStatus::kTracking;
+  r.cause = HealthCause::kNone;
   r.sensors = kSensorImu | kSensorLidar;
   r.reset_counter = 3;
   return r;

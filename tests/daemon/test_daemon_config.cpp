@@ -25,6 +25,13 @@ bool contains(const std::vector<std::string>& errors, const std::string& text) {
   return false;
 }
 
+// An error at `path` whose message mentions `text`.
+bool has_error(const std::vector<std::string>& errors, const std::string& path, const std::string& text) {
+  for (const auto& e : errors)
+    if (e.rfind(path + ": ", 0) == 0 && e.find(text) != std::string::npos) return true;
+  return false;
+}
+
 std::string dump(const std::vector<std::string>& errors) {
   std::string out;
   for (const auto& e : errors) out += e + "\n";
@@ -51,6 +58,69 @@ TEST(DaemonConfig, EmptyFileGivesDefaults) {
   EXPECT_EQ(c.imu.baud, 921600);
   EXPECT_TRUE(c.udp.empty());
   EXPECT_TRUE(c.lidar_extrinsic.q_ItoX.isApprox(Eigen::Quaterniond::Identity()));
+}
+
+// One rig configuration: every `extrinsics:` / `noise:` value is the estimator's.
+TEST(DaemonConfig, RigSectionsReachTheEstimatorConfig) {
+  const DaemonConfig c = parse_daemon_config(YAML::Load(R"(
+extrinsics:
+  lidar: {q_ItoL_wxyz: [0.7071068, 0, 0, 0.7071068], p_IinL: [0.1, -0.2, 0.3], dt_LtoI: -0.004}
+  camera: {q_ItoC_wxyz: [0.5, 0.5, -0.5, 0.5], p_IinC: [0.01, 0.02, 0.03], dt_CtoI: 0.007}
+noise:
+  imu: {sigma_a: 0.011, sigma_g: 0.0012, sigma_ba: 0.0013, sigma_bg: 0.000014}
+  lidar: {sigma_point: 0.05}
+  camera: {sigma_pixel: 1.7}
+)"));
+  const auto& e = c.estimator_config;
+  const Eigen::Matrix3d R_ItoL = Eigen::Quaterniond(0.7071068, 0, 0, 0.7071068).normalized().toRotationMatrix();
+  EXPECT_TRUE(e.lidar.calibration.R_StoI.isApprox(R_ItoL.transpose(), 1e-9));
+  EXPECT_TRUE(e.lidar.calibration.p_IinS.isApprox(Eigen::Vector3d(0.1, -0.2, 0.3)));
+  EXPECT_DOUBLE_EQ(e.lidar.calibration.dt_StoI, -0.004);
+  Eigen::Matrix3d R_CtoI_nominal;
+  R_CtoI_nominal << 0, 0, 1, -1, 0, 0, 0, -1, 0;
+  EXPECT_TRUE(e.camera.calibration.R_StoI.isApprox(R_CtoI_nominal, 1e-9));
+  EXPECT_TRUE(e.camera.calibration.p_IinS.isApprox(Eigen::Vector3d(0.01, 0.02, 0.03)));
+  EXPECT_DOUBLE_EQ(e.camera.calibration.dt_StoI, 0.007);
+  EXPECT_DOUBLE_EQ(e.imu.accel_noise_density, 0.011);
+  EXPECT_DOUBLE_EQ(e.imu.gyro_noise_density, 0.0012);
+  EXPECT_DOUBLE_EQ(e.imu.accel_random_walk, 0.0013);
+  EXPECT_DOUBLE_EQ(e.imu.gyro_random_walk, 0.000014);
+  EXPECT_DOUBLE_EQ(e.lidar.point_noise_m, 0.05);
+  EXPECT_DOUBLE_EQ(e.camera.pixel_noise_px, 1.7);
+  EXPECT_DOUBLE_EQ(c.noise.sigma_pixel, 1.7);  // the daemon's view is the estimator's
+}
+
+TEST(DaemonConfig, AbsentRigKeysKeepTheEstimatorsValues) {
+  const DaemonConfig c = parse_daemon_config(YAML::Load(R"(
+estimator: {lidar: {point_noise_m: 0.02, calibration: {p_IinL: [1, 2, 3]}}}
+)"));
+  EXPECT_DOUBLE_EQ(c.estimator_config.lidar.point_noise_m, 0.02);
+  EXPECT_DOUBLE_EQ(c.noise.sigma_lidar_point, 0.02);
+  EXPECT_TRUE(c.lidar_extrinsic.p_IinX.isApprox(Eigen::Vector3d(1, 2, 3)));
+}
+
+TEST(DaemonConfig, SameQuantityInBothPlacesIsAnError) {
+  const auto errors = errors_of(R"(
+extrinsics: {lidar: {p_IinL: [0, 0, 0.1]}}
+noise: {camera: {sigma_pixel: 2}}
+estimator: {lidar: {calibration: {p_IinL: [1, 2, 3]}}, camera: {pixel_noise_px: 1.5}}
+)");
+  EXPECT_TRUE(has_error(errors, "extrinsics.lidar.p_IinL", "estimator.lidar.calibration.p_IinL")) << dump(errors);
+  EXPECT_TRUE(has_error(errors, "noise.camera.sigma_pixel", "estimator.camera.pixel_noise_px")) << dump(errors);
+  EXPECT_EQ(errors.size(), 2u) << dump(errors);
+}
+
+TEST(DaemonConfig, HealthAndOutputFrameSections) {
+  const DaemonConfig c = parse_daemon_config(YAML::Load(R"(
+health: {imu_only_timeout_s: 0.3, max_speed_mps: 20}
+output_frame: {q_ItoB_wxyz: [0, 0, 0, 1], p_IinB: [-0.4, 0, 0.1]}
+)"));
+  EXPECT_DOUBLE_EQ(c.health.imu_only_timeout_s, 0.3);
+  EXPECT_DOUBLE_EQ(c.health.max_speed_mps, 20);
+  EXPECT_NEAR(std::abs(c.output_frame.q_ItoB.z()), 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(c.output_frame.p_IinB.x(), -0.4);
+  EXPECT_TRUE(has_error(errors_of("health: {max_position_sigma_m: 5, lost_position_sigma_m: 2}"),
+                        "health.lost_position_sigma_m", "at least"));
 }
 
 TEST(DaemonConfig, ReadsValuesGiven) {

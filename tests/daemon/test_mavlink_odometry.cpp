@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "licd/core/so3.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/mavlink_odometry.hpp"
 #include "licd/daemon/pose_datagram.hpp"
 #include "pose_fixtures.hpp"
@@ -114,9 +115,52 @@ TEST(MavlinkOdometry, QualityAndResetCounterFollowTheStatus) {
   r.status = TrackingStatus::kLost;
   EXPECT_EQ(odometry_from_pose(r).quality, -1);
   EXPECT_EQ(odometry_from_pose(r).reset_counter, 9);
-  EXPECT_EQ(odometry_quality(TrackingStatus::kTracking), 100);
-  EXPECT_EQ(odometry_quality(TrackingStatus::kDegraded), 50);
-  EXPECT_EQ(odometry_quality(TrackingStatus::kInitializing), 0);
+}
+
+// A tracking pose whose position 1-sigma is sigma_m on every axis.
+PoseRecord pose_with_sigma(double sigma_m) {
+  PoseRecord r = test::sample_pose();
+  pose_covariance(r) = 1e-6 * PoseCovariance::Identity();
+  pose_covariance(r).bottomRightCorner<3, 3>() = sigma_m * sigma_m * Eigen::Matrix3d::Identity();
+  r.cause = HealthCause::kNone;
+  return r;
+}
+
+TEST(MavlinkOdometry, QualityFallsWithThePositionUncertainty) {
+  EXPECT_EQ(odometry_quality(pose_with_sigma(0.005)), 100);
+  EXPECT_EQ(odometry_quality(pose_with_sigma(0.1)), 51);  // halfway on the log scale
+  EXPECT_EQ(odometry_quality(pose_with_sigma(5.0)), 1);
+  EXPECT_GT(odometry_quality(pose_with_sigma(0.02)), odometry_quality(pose_with_sigma(0.05)));
+}
+
+TEST(MavlinkOdometry, QualityFollowsTheHealth) {
+  PoseRecord r = pose_with_sigma(0.005);
+  r.status = TrackingStatus::kDegraded;
+  r.cause = HealthCause::kSensorSilent;
+  EXPECT_EQ(odometry_quality(r), 50);
+  r.status = TrackingStatus::kRecovering;
+  r.cause = HealthCause::kReinitialized;
+  EXPECT_EQ(odometry_quality(r), 25);
+  r.status = TrackingStatus::kDegraded;
+  r.cause = HealthCause::kImuOnly;  // dead reckoning only: unknown, never "vision"
+  EXPECT_EQ(odometry_quality(r), 0);
+  r.status = TrackingStatus::kInitializing;
+  r.cause = HealthCause::kWaitingForInit;
+  EXPECT_EQ(odometry_quality(r), 0);
+  r = pose_with_sigma(0.005);
+  r.p_IinG[1] = std::nan("");
+  EXPECT_EQ(odometry_quality(r), -1);  // no valid pose
+  r = pose_with_sigma(0.005);
+  r.status = TrackingStatus::kLost;
+  EXPECT_EQ(odometry_quality(r), -1);
+}
+
+TEST(MavlinkOdometry, HeartbeatStateOfEachHealthState) {
+  EXPECT_EQ(mav_state_for(TrackingStatus::kTracking), 4);
+  EXPECT_EQ(mav_state_for(TrackingStatus::kDegraded), 5);
+  EXPECT_EQ(mav_state_for(TrackingStatus::kRecovering), 5);
+  EXPECT_EQ(mav_state_for(TrackingStatus::kLost), 6);
+  EXPECT_EQ(mav_state_for(TrackingStatus::kInitializing), 2);
 }
 
 TEST(MavlinkFramer, FramesAVersion2PacketWithSequenceAndIds) {
@@ -141,7 +185,8 @@ TEST(MavlinkFramer, FramesAVersion2PacketWithSequenceAndIds) {
 TEST(MavlinkFramer, TruncatesTrailingZeroBytes) {
   MavlinkFramer framer(1, 1);
   PoseRecord r = test::sample_pose();
-  r.status = TrackingStatus::kInitializing;  // quality 0 is the last payload byte
+  r.status = TrackingStatus::kDegraded;
+  r.cause = HealthCause::kImuOnly;  // quality 0 is the last payload byte
   const auto bytes = framer.odometry(r);
   EXPECT_EQ(bytes[1], kMavlinkOdometryPayload - 1);
   EXPECT_EQ(bytes.size(), 10u + kMavlinkOdometryPayload - 1 + 2u);

@@ -23,7 +23,7 @@ TEST(PoseDatagram, LayoutIsLittleEndianAtDocumentedOffsets) {
   EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 4), "LICP");
   EXPECT_EQ(bytes[4], 1);  // version, low byte first
   EXPECT_EQ(bytes[5], 0);
-  EXPECT_EQ(bytes[6] | (bytes[7] << 8), 224);
+  EXPECT_EQ(bytes[6] | (bytes[7] << 8), 232);  // revision 2
   EXPECT_EQ(bytes[8], 0x04);  // sequence, little-endian
   EXPECT_EQ(bytes[11], 0x01);
   EXPECT_EQ(bytes[12], 1);   // tracking
@@ -34,7 +34,58 @@ TEST(PoseDatagram, LayoutIsLittleEndianAtDocumentedOffsets) {
   for (int i = 7; i >= 0; --i) bits = (bits << 8) | bytes[32 + static_cast<std::size_t>(i)];
   std::memcpy(&x, &bits, sizeof x);
   EXPECT_EQ(x, 12.5);
-  EXPECT_EQ(read_u32(bytes, 220), crc32(std::span(bytes).first(220)));
+  EXPECT_EQ(bytes[220], 1);  // health state: tracking
+  EXPECT_EQ(bytes[221], 0);  // cause: none
+  EXPECT_EQ(read_u32(bytes, 228), crc32(std::span(bytes).first(228)));
+}
+
+PoseRecord degenerate_pose() {
+  PoseRecord r = test::sample_pose();
+  r.status = TrackingStatus::kRecovering;
+  r.cause = HealthCause::kDegenerate;
+  r.cause_sensors = kSensorLidar;
+  r.unconstrained_count = 1;
+  r.unconstrained_inG = {0.6f, -0.8f, 0.0f};
+  return r;
+}
+
+TEST(PoseDatagram, HealthBlockRoundTripsAndOldReadersSeeALegacyStatus) {
+  const PoseRecord r = degenerate_pose();
+  const auto bytes = encode_pose_datagram(r);
+  EXPECT_EQ(bytes[12], 2);  // the revision-1 status byte: recovering reads as degraded
+  EXPECT_EQ(bytes[220], 4);
+  EXPECT_EQ(bytes[221], static_cast<std::uint8_t>(HealthCause::kDegenerate));
+  EXPECT_EQ(bytes[222], kSensorLidar);
+  EXPECT_EQ(static_cast<std::int8_t>(bytes[225]), -102);  // -0.8 * 127
+  const auto d = decode_pose_datagram(bytes);
+  ASSERT_TRUE(d.record) << to_string(d.error);
+  EXPECT_EQ(d.record->status, TrackingStatus::kRecovering);
+  EXPECT_EQ(d.record->cause, HealthCause::kDegenerate);
+  EXPECT_EQ(d.record->cause_sensors, kSensorLidar);
+  EXPECT_EQ(d.record->unconstrained_count, 1);
+  EXPECT_NEAR(d.record->unconstrained_inG[1], -0.8, 0.01);
+}
+
+// A revision-1 datagram (224 bytes, as licd sent before the health block): still accepted.
+TEST(PoseDatagram, AcceptsRevisionOneDatagrams) {
+  auto bytes = encode_pose_datagram(degenerate_pose());
+  bytes.resize(224);
+  bytes[6] = 224;
+  bytes[7] = 0;
+  const std::uint32_t crc = crc32(std::span(bytes).first(220));
+  for (int i = 0; i < 4; ++i) bytes[220 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
+  const auto d = decode_pose_datagram(bytes);
+  ASSERT_TRUE(d.record) << to_string(d.error);
+  EXPECT_EQ(d.record->status, TrackingStatus::kDegraded);
+  EXPECT_EQ(d.record->cause, HealthCause::kNone);
+}
+
+TEST(PoseDatagram, RejectsOutOfRangeCause) {
+  auto bytes = encode_pose_datagram(test::sample_pose());
+  bytes[221] = kMaxHealthCause + 1;
+  const std::uint32_t crc = crc32(std::span(bytes).first(228));
+  for (int i = 0; i < 4; ++i) bytes[228 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
+  EXPECT_EQ(decode_pose_datagram(bytes).error, PoseDecodeError::kBadStatus);
 }
 
 TEST(PoseDatagram, RoundTripsEveryField) {
@@ -52,6 +103,7 @@ TEST(PoseDatagram, RoundTripsEveryField) {
   EXPECT_EQ(d.status, r.status);
   EXPECT_EQ(d.sensors, r.sensors);
   EXPECT_EQ(d.reset_counter, r.reset_counter);
+  EXPECT_EQ(d.cause, r.cause);
   // Covariance travels as float: relative precision ~6e-8, and comes back symmetric.
   for (int i = 0; i < 36; ++i) {
     EXPECT_NEAR(d.cov_pose[i], r.cov_pose[i], 1e-7 * std::abs(r.cov_pose[i]) + 1e-12) << i;
@@ -80,8 +132,8 @@ TEST(PoseDatagram, RejectsCorruptionWithTheRightReason) {
 TEST(PoseDatagram, RejectsOutOfRangeStatusEvenWithValidCrc) {
   auto bytes = encode_pose_datagram(test::sample_pose());
   bytes[12] = 7;
-  const std::uint32_t crc = crc32(std::span(bytes).first(220));
-  for (int i = 0; i < 4; ++i) bytes[220 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
+  const std::uint32_t crc = crc32(std::span(bytes).first(228));
+  for (int i = 0; i < 4; ++i) bytes[228 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(crc >> (8 * i));
   EXPECT_EQ(decode_pose_datagram(bytes).error, PoseDecodeError::kBadStatus);
 }
 

@@ -3,7 +3,7 @@
 // calibration estimates (CALIB.txt) after every filter update. Formats: docs/evaluation.md.
 //
 //   lic-replay --config FILE --recording DIR --trajectory-out EST.txt
-//              [--covariance-out COV.txt] [--calibration-out CALIB.txt] [--sensors imu,camera]
+//              [--covariance-out COV.txt] [--calibration-out CALIB.txt] [--sensors imu,camera,lidar]
 //              [--timing] [--stats-out STATS.csv]
 #include <algorithm>
 #include <cstdio>
@@ -19,6 +19,8 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
+#include "licd/daemon/daemon_config.hpp"
+#include "licd/drivers/recording/recording_reader.hpp"
 #include "licd/eval/calibration.hpp"
 #include "licd/eval/nees.hpp"
 #include "licd/tools/trajectory_io.hpp"
@@ -118,12 +120,25 @@ void print_timing(const StageTimes& t) {
                median_ms(total));
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// The sensors to run: --sensors when given (each must be enabled in the configuration),
+// otherwise those the configuration enables and the recording holds.
+std::set<std::string> sensors_to_use(const std::string& option, const licd::daemon::DaemonConfig& c,
+                                     const std::string& recording_dir) {
+  std::set<std::string> use;
+  if (!option.empty()) {
+    std::stringstream ss(option);
+    for (std::string s; std::getline(ss, s, ',');) use.insert(s);
+    if (use.count("imu") == 0) throw std::runtime_error("--sensors must include imu (the base sensor)");
+    for (const auto& s : use) {
+      if (s != "imu" && s != "camera" && s != "lidar") throw std::runtime_error("unknown sensor '" + s + "'");
+    }
+    return use;
+  }
+  const licd::recording::RecordingReader probe(recording_dir);
+  use.insert("imu");
+  if (c.camera.enabled && !probe.manifest().cameras.empty()) use.insert("camera");
+  if (c.lidar.enabled && probe.manifest().lidar.has_value()) use.insert("lidar");
+  return use;
 }
 
 }  // namespace
@@ -131,35 +146,32 @@ std::string read_text(const std::string& path) {
 int main(int argc, char** argv) {
   CLI::App app{"lic-replay: run the licd estimator over a recording"};
   std::string config_path, recording_dir, trajectory_out, covariance_out, calibration_out, stats_out;
-  std::string sensors = "imu,camera";
+  std::string sensors;  // empty: what the configuration enables and the recording holds
   bool timing = false;
-  app.add_option("--config", config_path, "estimator configuration (YAML)")->required();
+  app.add_option("--config", config_path, "licd configuration (config/licd.yaml) or estimator-only (config/estimator/*.yaml)")->required();
   app.add_option("--recording", recording_dir, "recording directory")->required();
   app.add_option("--trajectory-out", trajectory_out, "EST.txt: TUM trajectory")->required();
   app.add_option("--covariance-out", covariance_out, "COV.txt: 6x6 (orientation, position) covariance");
   app.add_option("--calibration-out", calibration_out, "CALIB.txt: camera-IMU calibration");
-  app.add_option("--sensors", sensors, "comma-separated: imu, camera, lidar");
+  app.add_option("--sensors", sensors, "comma-separated: imu, camera, lidar (default: those the configuration enables and the recording holds)");
   app.add_option("--stats-out", stats_out, "STATS.csv: per-update stage CPU times and counts");
   app.add_flag("--timing", timing, "print the median CPU time of tracking and filter update per frame");
   CLI11_PARSE(app, argc, argv);
 
   try {
-    std::set<std::string> use;
-    std::stringstream ss(sensors);
-    for (std::string s; std::getline(ss, s, ',');) use.insert(s);
-    if (use.count("imu") == 0) throw std::runtime_error("--sensors must include imu (the base sensor)");
-    for (const auto& s : use) {
-      if (s != "imu" && s != "camera" && s != "lidar") throw std::runtime_error("unknown sensor '" + s + "'");
+    const licd::daemon::DaemonConfig daemon_config = licd::daemon::load_licd_config(config_path);
+    const std::set<std::string> use = sensors_to_use(sensors, daemon_config, recording_dir);
+    licd::estimator::EstimatorConfig config = daemon_config.estimator_config;
+    config.camera.enabled = daemon_config.camera.enabled && use.count("camera") != 0;
+    config.lidar.enabled = daemon_config.lidar.enabled && use.count("lidar") != 0;
+    for (const char* s : {"camera", "lidar"}) {
+      const bool on = std::string(s) == "camera" ? config.camera.enabled : config.lidar.enabled;
+      if (use.count(s) != 0 && !on) {
+        std::cerr << "lic-replay: warning: the " << s << " is not enabled in " << config_path << "; ignored\n";
+      }
     }
-
-    const auto cfg = licd::estimator::parse_estimator_config(read_text(config_path));
-    if (!cfg.ok) throw std::runtime_error(config_path + ": " + cfg.error);
-    licd::estimator::EstimatorConfig config = cfg.config;
-    config.camera.enabled = config.camera.enabled && use.count("camera") != 0;
-    config.lidar.enabled = config.lidar.enabled && use.count("lidar") != 0;
-    if (use.count("lidar") != 0 && !config.lidar.enabled) {
-      std::cerr << "lic-replay: warning: lidar.enabled is false in " << config_path << "; LiDAR ignored\n";
-    }
+    std::fprintf(stderr, "lic-replay: sensors imu%s%s\n", config.camera.enabled ? ",camera" : "",
+                 config.lidar.enabled ? ",lidar" : "");
 
     // recording -> decoders, KLT front end -> estimator (licd::pipeline); one line per update.
     licd::pipeline::RecordingPipeline pipeline(config, recording_dir);
@@ -180,9 +192,11 @@ int main(int argc, char** argv) {
     pipeline.run([&](const FeedResult& r) { write_updates(r, est, out); });
 
     if (const licd::pipeline::LidarInput* lidar = pipeline.lidar()) {
-      std::fprintf(stderr, "lic-replay: %llu lidar sweeps, %llu lidar packets rejected\n",
+      std::fprintf(stderr, "lic-replay: %llu lidar sweeps, %llu lidar packets rejected, %llu sweeps not fused "
+                   "(overlapping the previous one)\n",
                    static_cast<unsigned long long>(lidar->sweeps()),
-                   static_cast<unsigned long long>(lidar->packets_rejected()));
+                   static_cast<unsigned long long>(lidar->packets_rejected()),
+                   static_cast<unsigned long long>(pipeline.sweeps_rejected_order()));
       out.lidar_summary.print(stderr);
     }
     const std::uint64_t frames_rejected = pipeline.frames_rejected();

@@ -152,6 +152,7 @@ LidarUpdateStats LidarUpdater::process(const LidarSweep& sweep, double t_sensor,
     unmeasured_inG_ = unmeasured_translations(scan_normals(state, t_sensor, finished));
   }
   stats.unmeasured_translations = static_cast<int>(unmeasured_inG_.size());
+  stats.unmeasured_inG = unmeasured_inG_;
   update_slam_planes(state, t_sensor, stats);
   stats.slam_update_ms = timer.lap_ms();
   use_finished_tracks(state, finished, stats);  // SLAM plane insertion and the MSCKF plane update

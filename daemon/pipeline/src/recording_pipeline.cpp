@@ -1,5 +1,7 @@
 #include "licd/pipeline/recording_pipeline.hpp"
 
+#include <algorithm>
+
 #include "licd/core/cpu_timer.hpp"
 #include "licd/vision/klt_tracker.hpp"
 
@@ -23,7 +25,7 @@ RecordingPipeline::RecordingPipeline(estimator::EstimatorConfig config, const st
     if (!r.visual.empty()) times_.update.push_back(thread_cpu_seconds() - t0);
     (*sink_)(r);
   };
-  if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { (*sink_)(estimator_->feed_lidar(sweep)); };
+  if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { on_sweep(sweep); };
   if (camera_) sinks.camera = [this](const CameraFrame& frame) { on_frame(frame); };
   decoder_ = std::make_unique<RecordingDecoder>(reader_.manifest(), std::move(sinks));
 }
@@ -35,6 +37,15 @@ void RecordingPipeline::run(const ResultSink& sink) {
   while (auto ev = reader_.next()) decoder_->push(*ev);
   decoder_->finish();
   sink_ = nullptr;
+}
+
+// A sweep that starts before the previous one has half finished (a duplicate, an older copy
+// interleaved, a second sensor) is not fused, as in licd (docs/health.md).
+void RecordingPipeline::on_sweep(LidarSweep& sweep) {
+  double span = 0;
+  for (const LidarPoint& p : sweep.points) span = std::max(span, static_cast<double>(p.time_offset_s));
+  if (!sweep_order_.accept(sweep.stamp.seconds(), span)) return;
+  (*sink_)(estimator_->feed_lidar(sweep));
 }
 
 void RecordingPipeline::on_frame(const CameraFrame& frame) {

@@ -12,6 +12,8 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/config/map_reader.hpp"
+#include "licd/daemon/body_frame.hpp"
+#include "licd/daemon/health.hpp"
 
 namespace licd::daemon {
 
@@ -106,6 +108,8 @@ struct DaemonConfig {
   ImuConfig imu;
   LidarConfig lidar;
   CameraConfig camera;
+  // The rig as the estimator uses it (estimator_config's calibration priors and noise): the
+  // `extrinsics:` / `noise:` keys written, else the `estimator:` values or defaults.
   Extrinsic lidar_extrinsic;   // I -> L
   Extrinsic camera_extrinsic;  // I -> C
   NoiseConfig noise;
@@ -118,6 +122,9 @@ struct DaemonConfig {
   std::string status_socket = "/run/licd/status.sock";
   double sensor_timeout_s = 0.5;  // a silent sensor is reported lost after this long
   double contribution_window_s = 1.0;  // records' sensor bits: updates this recent contributed
+  HealthLimits health;  // `health:` monitors and state machine (docs/health.md)
+  BodyFrame output_frame;  // `output_frame:` T_ItoB: the frame every output reports
+
 };
 
 // Throws config::ConfigError listing every problem.
@@ -126,6 +133,12 @@ DaemonConfig parse_daemon_config(const YAML::Node& root);
 YAML::Node load_yaml_file(const std::string& file);
 // load_yaml_file + parse_daemon_config.
 DaemonConfig load_daemon_config(const std::string& file);
+// Loads a daemon configuration (config/licd.yaml) or an estimator-only one (the keys of
+// config/estimator/*.yaml, as lic-sim writes next to a recording): a file without any of the
+// daemon's top-level sections is taken as the `estimator:` section of a default daemon config,
+// whose sensor switches are then the file's camera.enabled / lidar.enabled. licd and
+// lic-replay read their --config with it. Throws config::ConfigError naming the key.
+DaemonConfig load_licd_config(const std::string& file);
 
 // "HOST:PORT" or "[v6addr]:PORT" as given on the command line; nullopt if malformed.
 struct HostPort {

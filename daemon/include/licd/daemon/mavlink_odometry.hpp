@@ -52,8 +52,10 @@ struct MavlinkOdometry {
 // when unknown, as MAVLink specifies.
 MavlinkOdometry odometry_from_pose(const PoseRecord& pose);
 
-// Quality from the tracking status: tracking 100, degraded 50, initializing 0 (unknown), lost -1.
-std::int8_t odometry_quality(TrackingStatus status);
+// ODOMETRY.quality from the health and the covariance (see the .cpp): lost / invalid -1,
+// initializing or IMU-only beyond the timeout 0, else 1..100 from the position 1-sigma
+// (1 cm 100, 1 m 1), capped at 50 degraded, 25 recovering.
+std::int8_t odometry_quality(const PoseRecord& pose);
 
 // The 233-byte payload in MAVLink wire order (fields sorted by type size, extensions last).
 std::array<std::uint8_t, kMavlinkOdometryPayload> encode_odometry_payload(const MavlinkOdometry& m);

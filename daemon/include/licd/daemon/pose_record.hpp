@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <string>
 #include <string_view>
 #include <type_traits>
 
@@ -13,13 +14,43 @@
 
 namespace licd::daemon {
 
+// The health state machine's states (docs/health.md). The first four keep their wire values
+// of pose protocol revision 1; kRecovering is new: the filter re-initialized after a gap, a
+// divergence or a reset, and has not yet tracked long enough to be trusted again.
 enum class TrackingStatus : std::uint8_t {
-  kInitializing = 0,  // no estimate yet (or re-initializing after a reset)
+  kInitializing = 0,  // no estimate yet (first start)
   kTracking = 1,      // nominal
-  kDegraded = 2,      // running on fewer sensors than configured, or a sensor reported gaps
+  kDegraded = 2,      // an estimate, with a named sensor fault or weakness (HealthCause)
   kLost = 3,          // estimate not trustworthy; outputs still flow so consumers see it
+  kRecovering = 4,    // re-initialized, converging again (same world frame where possible)
 };
-inline constexpr std::uint8_t kMaxTrackingStatus = 3;
+inline constexpr std::uint8_t kMaxTrackingStatus = 4;
+// What the revision-1 `status` byte carries for a state: recovering reads as degraded there.
+inline constexpr std::uint8_t legacy_status_value(TrackingStatus s) {
+  return s == TrackingStatus::kRecovering ? static_cast<std::uint8_t>(TrackingStatus::kDegraded)
+                                          : static_cast<std::uint8_t>(s);
+}
+
+// Why the state is what it is. Wire values are fixed (pose datagram, CAN, JSON names).
+enum class HealthCause : std::uint8_t {
+  kNone = 0,
+  kWaitingForInit = 1,      // initializing: standstill / motion for the initializer
+  kSensorSilent = 2,        // an enabled sensor delivers nothing (status.sensor_timeout_s)
+  kChi2Rejections = 3,      // most of a sensor's measurements fail the chi-square gate
+  kVelocityBound = 4,       // |v| beyond a physical bound (health.max_speed_mps)
+  kBiasBound = 5,           // an IMU bias estimate beyond its bound
+  kCovarianceGrowth = 6,    // position uncertainty beyond health.max_position_sigma_m
+  kFeatureStarvation = 7,   // camera: too few tracked features
+  kCameraFrozen = 8,        // camera: the same image again and again
+  kCameraDark = 9,          // camera: the image is (nearly) black
+  kLidarExcessRate = 10,    // LiDAR: sweeps faster / overlapping (duplicate, replay, 2nd sensor)
+  kDegenerate = 11,         // LiDAR planes leave translation directions unmeasured
+  kImuOnly = 12,            // only the IMU contributes, beyond health.imu_only_timeout_s
+  kNonFinite = 13,          // the filter produced a non-finite estimate
+  kReinitialized = 14,      // recovering after a re-initialization
+};
+inline constexpr std::uint8_t kMaxHealthCause = 14;
+std::string_view to_string(HealthCause cause);
 
 // Which sensors contributed to the estimate (bit mask): the IMU always, LiDAR / camera when one
 // of their updates entered the filter within status.contribution_window_s (default 1 s) of
@@ -32,6 +63,19 @@ enum SensorBit : std::uint8_t {
 inline constexpr std::uint8_t kKnownSensorBits = kSensorImu | kSensorLidar | kSensorCamera;
 
 std::string_view to_string(TrackingStatus status);
+
+// The health of one estimate: state, cause, the sensor(s) the cause names (SensorBit mask) and,
+// for kDegenerate, the translation directions the LiDAR does not measure.
+struct Health {
+  TrackingStatus state = TrackingStatus::kInitializing;
+  HealthCause cause = HealthCause::kWaitingForInit;
+  std::uint8_t cause_sensors = 0;         // SensorBit mask
+  std::uint8_t unconstrained_count = 0;   // 0..3 translation directions unmeasured
+  std::array<float, 3> unconstrained_inG{};  // the first one, unit, in G (0 when none)
+  bool operator==(const Health&) const = default;
+};
+// "degraded: lidar excess_rate" style text, for logs and `licd status`.
+std::string describe(const Health& h);
 
 struct PoseRecord {
   std::uint32_t sequence = 0;   // incremented by one per published record
@@ -47,6 +91,12 @@ struct PoseRecord {
   // 3x3 row-major covariance of v_IinG; NaN in [0] means unknown.
   std::array<double, 9> cov_v_IinG{std::numeric_limits<double>::quiet_NaN()};
   TrackingStatus status = TrackingStatus::kInitializing;
+  // Why (health_of / set_health below; docs/health.md): the cause, the sensors it names, and
+  // for kDegenerate the unmeasured translation directions (count, the first one unit in G).
+  HealthCause cause = HealthCause::kWaitingForInit;
+  std::uint8_t cause_sensors = 0;  // SensorBit mask
+  std::uint8_t unconstrained_count = 0;
+  std::array<float, 3> unconstrained_inG{};
   std::uint8_t sensors = 0;        // SensorBit mask
   std::uint8_t reset_counter = 0;  // bumped by the estimator loop at every re-initialization
   // Not sent: CLOCK_MONOTONIC instant the IMU sample of this pose entered the daemon (driver
@@ -82,6 +132,16 @@ inline Eigen::Map<PoseCovariance> pose_covariance(PoseRecord& r) {
 }
 inline Eigen::Map<const Matrix3Row> velocity_covariance(const PoseRecord& r) {
   return Eigen::Map<const Matrix3Row>(r.cov_v_IinG.data());
+}
+inline Health health_of(const PoseRecord& r) {
+  return {r.status, r.cause, r.cause_sensors, r.unconstrained_count, r.unconstrained_inG};
+}
+inline void set_health(PoseRecord& r, const Health& h) {
+  r.status = h.state;
+  r.cause = h.cause;
+  r.cause_sensors = h.cause_sensors;
+  r.unconstrained_count = h.unconstrained_count;
+  r.unconstrained_inG = h.unconstrained_inG;
 }
 inline bool has_velocity_covariance(const PoseRecord& r) { return r.cov_v_IinG[0] == r.cov_v_IinG[0]; }
 

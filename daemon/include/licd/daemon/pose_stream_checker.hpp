@@ -17,6 +17,7 @@ struct PoseStreamStats {
   std::uint64_t crc_errors = 0; // subset of invalid: CRC mismatch
   std::uint64_t lost = 0;       // sequence numbers skipped
   std::uint64_t out_of_order = 0;  // older than the newest seen (duplicate or reordered)
+  std::uint64_t health_changes = 0;  // binary: records whose health differs from the previous one
 };
 
 struct CheckedPose {
@@ -25,6 +26,7 @@ struct CheckedPose {
   std::optional<PoseRecord> record;  // binary datagrams only
   std::string error;                 // why it was rejected
   std::uint32_t gap = 0;             // sequence numbers lost just before this one
+  bool health_changed = false;       // binary: state or cause differs from the previous record
 };
 
 class PoseStreamChecker {
@@ -34,8 +36,10 @@ class PoseStreamChecker {
 
  private:
   void track_sequence(CheckedPose& pose);
+  void track_health(CheckedPose& pose);
 
   PoseStreamStats stats_;
+  std::optional<Health> last_health_;
   std::optional<std::uint32_t> expected_;
 };
 

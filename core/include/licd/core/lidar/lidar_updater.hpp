@@ -77,6 +77,7 @@ struct LidarUpdateStats {
   int msckf_rejected_fit = 0;
   int msckf_rejected_chi2 = 0;
   int unmeasured_translations = 0;  // directions the scan's planes do not measure (0-2)
+  std::vector<Eigen::Vector3d> unmeasured_inG;  // ... those directions, unit, in G (health)
   int slam_planes_used = 0;    // SLAM planes updated with this scan
   int slam_attached_tracks = 0;  // finished MSCKF tracks used as SLAM plane measurements
   int slam_rejected_chi2 = 0;

@@ -12,6 +12,7 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/drivers/recording/recording_reader.hpp"
 #include "licd/pipeline/camera_front_end.hpp"
 #include "licd/pipeline/recording_decoder.hpp"
@@ -44,9 +45,12 @@ class RecordingPipeline {
   const StageTimes& times() const { return times_; }
   std::uint64_t frames_rejected() const { return camera_ ? camera_->rejected() : 0; }
   const LidarInput* lidar() const { return decoder_->lidar(); }
+  // Sweeps not fused: they overlapped the previous one (SweepOrderMonitor, docs/health.md).
+  std::uint64_t sweeps_rejected_order() const { return sweep_order_.rejected(); }
 
  private:
   void on_frame(const CameraFrame& frame);
+  void on_sweep(LidarSweep& sweep);
 
   estimator::EstimatorConfig config_;
   recording::RecordingReader reader_;
@@ -56,6 +60,7 @@ class RecordingPipeline {
   const ResultSink* sink_ = nullptr;  // valid during run()
   TrackingSink tracking_sink_;
   StageTimes times_;
+  daemon::SweepOrderMonitor sweep_order_;
 };
 
 }  // namespace licd::pipeline
