@@ -214,7 +214,10 @@ Health HealthStateMachine::decide(const HealthInputs& in) {
   }
   const std::uint8_t silent = in.enabled & static_cast<std::uint8_t>(~in.alive);
   if (silent != 0) return health(TrackingStatus::kDegraded, HealthCause::kSensorSilent, silent);
-  if (in.filter.any()) return from_finding(in.filter);
+  // The LiDAR's unmeasured directions are the estimate's only while the camera does not
+  // measure them (a corridor in LI; in LIC the camera's features constrain the axis).
+  const bool covered = in.filter.cause == HealthCause::kDegenerate && (in.contributing & kSensorCamera);
+  if (in.filter.any() && !covered) return from_finding(in.filter);
   return health(TrackingStatus::kTracking, HealthCause::kNone, 0);
 }
 

@@ -197,6 +197,23 @@ TEST(HealthStateMachine, FilterFindingsAndTheirPrecedence) {
   EXPECT_EQ(sm.update(in).cause, HealthCause::kNonFinite);
 }
 
+TEST(HealthStateMachine, LidarDegeneracyDegradesOnlyWithoutTheCamera) {
+  HealthStateMachine sm{HealthLimits{}};
+  HealthInputs in = tracking_inputs(1);
+  in.filter.severity = TrackingStatus::kDegraded;
+  in.filter.cause = HealthCause::kDegenerate;
+  in.filter.sensors = kSensorLidar;
+  in.filter.unconstrained_count = 1;
+  in.filter.unconstrained_inG = {1, 0, 0};
+  EXPECT_EQ(sm.update(in).state, TrackingStatus::kTracking);  // the camera measures the axis
+  in.enabled = in.alive = in.contributing = kSensorImu | kSensorLidar;
+  const Health h = sm.update(in);
+  EXPECT_EQ(h.state, TrackingStatus::kDegraded);
+  EXPECT_EQ(h.cause, HealthCause::kDegenerate);
+  EXPECT_EQ(h.unconstrained_count, 1);
+  EXPECT_FLOAT_EQ(h.unconstrained_inG[0], 1.0f);
+}
+
 TEST(HealthJournal, OneLinePerChange) {
   HealthJournal j;
   Health h;

@@ -13,6 +13,7 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
+#include "licd/daemon/pose_datagram.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd/drivers/common/clock_translator.hpp"
 #include "licd/drivers/recording/recording_reader.hpp"
@@ -60,6 +61,19 @@ void write_lidar_config(const fs::path& file) {
   std::ofstream(file) << text;
 }
 
+// The same as a daemon configuration whose health monitors ignore that only the IMU contributes
+// and its position uncertainty grows (the synthetic sweeps give the filter no planes: dead
+// reckoning, truthfully imu_only and covariance_growth otherwise): the status then follows the
+// streams' liveness alone.
+void write_lidar_liveness_config(const fs::path& file) {
+  write_lidar_config(file);
+  std::istringstream lines(read_file(file));
+  std::ostringstream out;
+  out << "sensors: {lidar: {enabled: true}}\nhealth: {imu_only_timeout_s: 600, max_position_sigma_m: 1000, lost_position_sigma_m: 10000}\nestimator:\n";
+  for (std::string line; std::getline(lines, line);) out << "  " << line << "\n";
+  std::ofstream(file) << out.str();
+}
+
 // licd --replay REC with `pace` (--speed X) and UDP poses to rx; rx is finished after the last
 // datagrams in flight. Returns licd's exit status (stderr in dir/err.txt).
 int replay_to(PoseReceiver& rx, const std::string& config, const std::string& rec, const std::string& pace,
@@ -76,6 +90,7 @@ int replay_to(PoseReceiver& rx, const std::string& config, const std::string& re
 // it, from `settle_ns` after it began, and from `recover_ns` after it ended.
 struct OutageStatus {
   std::size_t tracking_before = 0, in_gap = 0, degraded_in_gap = 0, after = 0, tracking_after = 0;
+  std::string other_after;  // health of the first record after the outage that is not tracking
 };
 OutageStatus outage_status(const std::vector<licd::daemon::PoseRecord>& poses, std::int64_t gap_from_ns,
                            std::int64_t gap_to_ns, std::int64_t settle_ns, std::int64_t recover_ns) {
@@ -92,6 +107,7 @@ OutageStatus outage_status(const std::vector<licd::daemon::PoseRecord>& poses, s
     } else if (t >= gap_to_ns + recover_ns) {
       ++o.after;
       o.tracking_after += p.status == TrackingStatus::kTracking;
+      if (p.status != TrackingStatus::kTracking && o.other_after.empty()) o.other_after = describe(health_of(p));
     }
   }
   return o;
@@ -103,7 +119,7 @@ void expect_degraded_only_in_gap(const OutageStatus& o) {
   ASSERT_GT(o.in_gap, 10u);
   EXPECT_EQ(o.degraded_in_gap, o.in_gap);
   ASSERT_GT(o.after, 20u);
-  EXPECT_EQ(o.tracking_after, o.after);
+  EXPECT_EQ(o.tracking_after, o.after) << o.other_after;
 }
 
 TEST(LicdReplay, StreamsImuRatePosesToAUdpSubscriber) {
@@ -222,7 +238,7 @@ TEST(LicdReplay, SilentLidarDegradesTheStatusUntilItReturns) {
       lidar.write(t_ns, src, dst, licd::vlp16::test::encode(packets[k]));
     }
   }
-  write_lidar_config(dir / "lidar.yaml");
+  write_lidar_liveness_config(dir / "lidar.yaml");
   PoseReceiver rx;
   const int rc = replay_to(rx, (dir / "lidar.yaml").string(), (dir / "rec").string(), "--speed 1", dir);
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
