@@ -134,16 +134,17 @@ void EstimatorLoop::feed_sweep(const Queued<LidarSweep>& s) {
 void EstimatorLoop::feed_imu(const Queued<ImuSample>& s) {
   const std::int64_t timeout_ns = static_cast<std::int64_t>(config_.sensor_timeout_s * 1e9);
   if (last_imu_ns_ != INT64_MIN && s.value.stamp.host_ns - last_imu_ns_ > timeout_ns) {
-    reinitialize(HealthCause::kSensorSilent);
+    reinitialize(false, HealthCause::kSensorSilent);
   }
   last_imu_ns_ = std::max(last_imu_ns_, s.value.stamp.host_ns);
   const std::int64_t t0 = monotonic_now_ns();
   const estimator::FeedResult r = estimator_->feed_imu(s.value);
   counters_.imu_fed.fetch_add(1, std::memory_order_relaxed);
   record(r, t0);
+  sync_reset_counter();  // the estimator restarts by itself after an IMU gap
   initialized_.store(estimator_->initialized(), std::memory_order_release);
   if (estimator_->initialized() && !is_finite(estimator_->state())) {
-    reinitialize(HealthCause::kNonFinite);  // last line of defence
+    reinitialize(true, HealthCause::kNonFinite);  // last line of defence
   }
   publish_snapshot();
 }
@@ -177,18 +178,34 @@ void EstimatorLoop::publish_snapshot() {
   counters_.snapshots.fetch_add(1, std::memory_order_relaxed);
 }
 
-// A new filter from scratch: it initializes again from the IMU (static or moving, per config).
-void EstimatorLoop::reinitialize(HealthCause why) {
-  estimator_ = std::make_unique<estimator::Estimator>(estimator_config_);
-  health_monitor_ = FilterHealthMonitor(config_.health);
-  ++reset_counter_;
+// In motion, continuing the world frame (the estimator seeds the new filter with its last
+// estimate); from scratch when that estimate is not finite. `why` is what the health machine
+// reports while recovering.
+void EstimatorLoop::reinitialize(bool from_scratch, HealthCause why) {
   reset_cause_ = why;
-  counters_.resets.fetch_add(1, std::memory_order_relaxed);
+  if (from_scratch) {
+    resets_before_ += estimator_->reset_count() + 1;
+    estimator_ = std::make_unique<estimator::Estimator>(estimator_config_);
+  } else {
+    estimator_->restart();
+  }
+  sync_reset_counter();
+}
+
+// The estimator also restarts by itself after an IMU gap: reset_cause_ then stays that of
+// the last reinitialize() (kSensorSilent unless a non-finite estimate started it).
+void EstimatorLoop::sync_reset_counter() {
+  const std::uint64_t resets = resets_before_ + estimator_->reset_count();
+  if (resets == counters_.resets.load(std::memory_order_relaxed)) return;
+  counters_.resets.store(resets, std::memory_order_relaxed);
+  reset_counter_ = static_cast<std::uint8_t>(resets);  // wraps, as the records' field
+  health_monitor_ = FilterHealthMonitor(config_.health);
   initialized_.store(false, std::memory_order_release);
   snapshot_t_ = -1e300;
   lidar_update_t_ = camera_update_t_ = -std::numeric_limits<double>::infinity();
   publish_snapshot();  // the pose thread stops until the new filter has initialized
-  log_line(LogPriority::kWarning, std::string("estimator: re-initializing (") + std::string(to_string(why)) + ")");
+  log_line(LogPriority::kWarning, std::string("estimator: re-initializing in motion (") +
+                                      std::string(to_string(reset_cause_)) + ")");
 }
 
 // The filter monitors see every update (docs/health.md).

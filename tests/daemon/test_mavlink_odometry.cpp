@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include "licd/core/so3.hpp"
-#include "licd/daemon/health.hpp"
 #include "licd/daemon/mavlink_odometry.hpp"
 #include "licd/daemon/pose_datagram.hpp"
 #include "pose_fixtures.hpp"
@@ -155,19 +154,12 @@ TEST(MavlinkOdometry, QualityFollowsTheHealth) {
   EXPECT_EQ(odometry_quality(r), -1);
 }
 
-TEST(MavlinkOdometry, HeartbeatStateOfEachHealthState) {
-  EXPECT_EQ(mav_state_for(TrackingStatus::kTracking), 4);
-  EXPECT_EQ(mav_state_for(TrackingStatus::kDegraded), 5);
-  EXPECT_EQ(mav_state_for(TrackingStatus::kRecovering), 5);
-  EXPECT_EQ(mav_state_for(TrackingStatus::kLost), 6);
-  EXPECT_EQ(mav_state_for(TrackingStatus::kInitializing), 2);
-}
 
 TEST(MavlinkFramer, FramesAVersion2PacketWithSequenceAndIds) {
   MavlinkFramer framer(7, 197);
   const PoseRecord r = test::sample_pose();
-  const auto a = framer.odometry(r);
-  const auto b = framer.odometry(r);
+  const auto a = frame_odometry(framer, r);
+  const auto b = frame_odometry(framer, r);
   ASSERT_EQ(a.size(), 10u + kMavlinkOdometryPayload + 2u);  // quality 100: nothing truncated
   EXPECT_EQ(a[0], 0xFD);
   EXPECT_EQ(a[1], kMavlinkOdometryPayload);
@@ -187,7 +179,7 @@ TEST(MavlinkFramer, TruncatesTrailingZeroBytes) {
   PoseRecord r = test::sample_pose();
   r.status = TrackingStatus::kDegraded;
   r.cause = HealthCause::kImuOnly;  // quality 0 is the last payload byte
-  const auto bytes = framer.odometry(r);
+  const auto bytes = frame_odometry(framer, r);
   EXPECT_EQ(bytes[1], kMavlinkOdometryPayload - 1);
   EXPECT_EQ(bytes.size(), 10u + kMavlinkOdometryPayload - 1 + 2u);
   const std::uint8_t zero[4] = {0, 0, 0, 0};

@@ -1,4 +1,5 @@
-// lic-replay: runs the estimator over a recording as fast as possible, single-threaded and
+// lic-replay: runs the estimator over a recording (or a EuRoC/TUM-VI dataset folder; any
+// recording::ReplaySource, the format detected from the path) as fast as possible, single-threaded and
 // deterministic, writing the trajectory (TUM), the pose covariance (COV.txt) and the
 // calibration estimates (CALIB.txt) after every filter update. Formats: docs/evaluation.md.
 //
@@ -20,7 +21,7 @@
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
 #include "licd/daemon/daemon_config.hpp"
-#include "licd/drivers/recording/recording_reader.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 #include "licd/eval/calibration.hpp"
 #include "licd/eval/nees.hpp"
 #include "licd/tools/trajectory_io.hpp"
@@ -123,7 +124,7 @@ void print_timing(const StageTimes& t) {
 // The sensors to run: --sensors when given (each must be enabled in the configuration),
 // otherwise those the configuration enables and the recording holds.
 std::set<std::string> sensors_to_use(const std::string& option, const licd::daemon::DaemonConfig& c,
-                                     const std::string& recording_dir) {
+                                     const licd::recording::SourceContents& contents) {
   std::set<std::string> use;
   if (!option.empty()) {
     std::stringstream ss(option);
@@ -134,10 +135,9 @@ std::set<std::string> sensors_to_use(const std::string& option, const licd::daem
     }
     return use;
   }
-  const licd::recording::RecordingReader probe(recording_dir);
   use.insert("imu");
-  if (c.camera.enabled && !probe.manifest().cameras.empty()) use.insert("camera");
-  if (c.lidar.enabled && probe.manifest().lidar.has_value()) use.insert("lidar");
+  if (c.camera.enabled && !contents.cameras.empty()) use.insert("camera");
+  if (c.lidar.enabled && contents.lidar) use.insert("lidar");
   return use;
 }
 
@@ -149,7 +149,9 @@ int main(int argc, char** argv) {
   std::string sensors;  // empty: what the configuration enables and the recording holds
   bool timing = false;
   app.add_option("--config", config_path, "licd configuration (config/licd.yaml) or estimator-only (config/estimator/*.yaml)")->required();
-  app.add_option("--recording", recording_dir, "recording directory")->required();
+  app.add_option("--recording", recording_dir,
+                 "licd recording directory, or EuRoC/TUM-VI dataset folder (holding mav0/, or mav0/ itself)")
+      ->required();
   app.add_option("--trajectory-out", trajectory_out, "EST.txt: TUM trajectory")->required();
   app.add_option("--covariance-out", covariance_out, "COV.txt: 6x6 (orientation, position) covariance");
   app.add_option("--calibration-out", calibration_out, "CALIB.txt: camera-IMU calibration");
@@ -159,8 +161,19 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
 
   try {
-    const licd::daemon::DaemonConfig daemon_config = licd::daemon::load_licd_config(config_path);
-    const std::set<std::string> use = sensors_to_use(sensors, daemon_config, recording_dir);
+    // The configuration (daemon or estimator-only file) on the source's calibration (a
+    // dataset's sensor.yaml) where the file's estimator section is silent; the rig sections
+    // (extrinsics:, noise:) win over both.
+    auto source = licd::recording::open_replay_source(recording_dir);
+    licd::daemon::DaemonConfig daemon_config = licd::daemon::load_licd_config(config_path);
+    YAML::Emitter estimator_text;
+    estimator_text << daemon_config.estimator;
+    const bool silent = !daemon_config.estimator.IsDefined() || daemon_config.estimator.IsNull();
+    const auto cfg = licd::pipeline::estimator_config_for_source(silent ? "" : estimator_text.c_str(), source->contents());
+    if (!cfg.ok) throw std::runtime_error(config_path + ": estimator: " + cfg.error);
+    daemon_config.estimator_config = cfg.config;
+    licd::daemon::reapply_rig_sections(daemon_config);
+    const std::set<std::string> use = sensors_to_use(sensors, daemon_config, source->contents());
     licd::estimator::EstimatorConfig config = daemon_config.estimator_config;
     config.camera.enabled = daemon_config.camera.enabled && use.count("camera") != 0;
     config.lidar.enabled = daemon_config.lidar.enabled && use.count("lidar") != 0;
@@ -174,7 +187,7 @@ int main(int argc, char** argv) {
                  config.lidar.enabled ? ",lidar" : "");
 
     // recording -> decoders, KLT front end -> estimator (licd::pipeline); one line per update.
-    licd::pipeline::RecordingPipeline pipeline(config, recording_dir);
+    licd::pipeline::RecordingPipeline pipeline(config, std::move(source));
     const Estimator& est = pipeline.estimator();
     Outputs out;
     out.trajectory.open(trajectory_out);

@@ -41,20 +41,6 @@ struct HealthLimits {
   double dark_mean = 8.0;               // mean 8-bit intensity below: dark camera
 };
 
-// MAVLink HEARTBEAT system_status (MAV_STATE) of a health state, for the MAVLink companion:
-// initializing CALIBRATING, tracking ACTIVE, degraded / recovering CRITICAL (still navigating,
-// not nominal), lost EMERGENCY.
-inline constexpr std::uint8_t mav_state_for(TrackingStatus state) {
-  switch (state) {
-    case TrackingStatus::kInitializing: return 2;  // MAV_STATE_CALIBRATING
-    case TrackingStatus::kTracking: return 4;      // MAV_STATE_ACTIVE
-    case TrackingStatus::kDegraded: return 5;      // MAV_STATE_CRITICAL
-    case TrackingStatus::kRecovering: return 5;    // MAV_STATE_CRITICAL
-    case TrackingStatus::kLost: return 6;          // MAV_STATE_EMERGENCY
-  }
-  return 0;  // MAV_STATE_UNINIT
-}
-
 // A monitor's finding: degraded or lost, why, which sensors. No finding: state kTracking.
 struct Finding {
   TrackingStatus severity = TrackingStatus::kTracking;
