@@ -65,13 +65,17 @@ void write_lidar_config(const fs::path& file) {
 // and its position uncertainty grows (the synthetic sweeps give the filter no planes: dead
 // reckoning, truthfully imu_only and covariance_growth otherwise): the status then follows the
 // streams' liveness alone.
-void write_lidar_liveness_config(const fs::path& file) {
-  write_lidar_config(file);
-  std::istringstream lines(read_file(file));
+void write_liveness_config(const fs::path& estimator_file, const fs::path& file, const std::string& sensors) {
+  std::istringstream lines(read_file(estimator_file));
   std::ostringstream out;
-  out << "sensors: {lidar: {enabled: true}}\nhealth: {imu_only_timeout_s: 600, max_position_sigma_m: 1000, lost_position_sigma_m: 10000}\nestimator:\n";
+  out << "sensors: " << sensors << "\nhealth: {imu_only_timeout_s: 600, max_position_sigma_m: 1000, lost_position_sigma_m: 10000}\nestimator:\n";
   for (std::string line; std::getline(lines, line);) out << "  " << line << "\n";
   std::ofstream(file) << out.str();
+}
+
+void write_lidar_liveness_config(const fs::path& file) {
+  write_lidar_config(file);
+  write_liveness_config(file, file, "{lidar: {enabled: true}}");
 }
 
 // licd --replay REC with `pace` (--speed X) and UDP poses to rx; rx is finished after the last
@@ -258,8 +262,11 @@ TEST(LicdReplay, AnImuGapReinitializesAndBumpsTheResetCounter) {
   spec.gap_to_s = 6.0;
   spec.rest_after_gap_s = 3.0;
   write_imu_recording(dir / "rec", spec);
+  // IMU only: after the restart in motion the position uncertainty is that of dead reckoning
+  // (covariance_growth, truthfully); this test is about the reset counter and the restart.
+  write_liveness_config(kSimConfig, dir / "imu.yaml", "{lidar: {enabled: false}, camera: {enabled: false}}");
   PoseReceiver rx;
-  const int rc = replay_to(rx, kSimConfig, (dir / "rec").string(), "--speed 2", dir);
+  const int rc = replay_to(rx, (dir / "imu.yaml").string(), (dir / "rec").string(), "--speed 2", dir);
   ASSERT_EQ(rc, 0) << read_file(dir / "err.txt");
   EXPECT_NE(read_file(dir / "err.txt").find("1 re-initializations"), std::string::npos) << read_file(dir / "err.txt");
   const auto& poses = rx.poses();
@@ -277,7 +284,7 @@ TEST(LicdReplay, AnImuGapReinitializesAndBumpsTheResetCounter) {
   }
   EXPECT_GT(before, 20u);  // tracking from ~3 s to the gap at 5 s (poses coalesce under load)
   EXPECT_GT(after, 20u);   // and again after the re-initialization
-  EXPECT_EQ(poses.back().status, licd::daemon::TrackingStatus::kTracking);
+  EXPECT_EQ(poses.back().status, licd::daemon::TrackingStatus::kTracking) << describe(health_of(poses.back()));
   fs::remove_all(dir);
 }
 
