@@ -15,7 +15,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libspdlog-dev libsystemd-dev
   libssl-dev                # libcrypto SHA-256: MAVLink 2 message signing
-  socat tcpdump python3 python3-matplotlib
+  socat tcpdump python3 python3-matplotlib python3-yaml
   python3-canmatrix nodejs
   user-mode-linux can-utils kmod iproute2   # SocketCAN test in a UML guest (tests/daemon/can_vm)
   help2man lintian ccache                   # man pages from --help; the package's lint; objects shared by test and package builds

@@ -11,7 +11,9 @@
 #include "drivers.hpp"
 #include "licd/daemon/exit_status.hpp"
 #include "licd/daemon/instance_lock.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/log.hpp"
+#include "licd/daemon/pose_datagram.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/realtime.hpp"
 #include "licd/daemon/status_board.hpp"
@@ -54,6 +56,7 @@ void apply_source_calibration(DaemonConfig& c, const std::string& dir) {
                                                             probe->contents());
   if (!result.ok) throw std::runtime_error("estimator: " + result.error);
   c.estimator_config = result.config;
+  reapply_rig_sections(c);  // the rig sections win over the dataset's calibration too
 }
 
 // The camera's intrinsics: the replay source's calibration (a recording's camchain, a
@@ -132,6 +135,35 @@ int report_replay(const std::string& dir, const std::vector<std::string>& damage
   if (imu_samples > 0) return 0;
   log_line(LogPriority::kError, "licd: nothing usable replayed from " + dir + ": no IMU sample decoded (the base sensor)");
   return 1;
+// One journal line per change of the published health, with its cause.
+void journal_health(const PoseChannel& channel, HealthJournal& journal) {
+  const std::optional<PoseRecord> latest = channel.latest();
+  if (!latest) return;
+  const Health h = health_of(*latest);
+  if (auto line = journal.observe(h)) {
+    log_line(HealthJournal::is_warning(h) ? LogPriority::kWarning : LogPriority::kNotice, *line);
+  }
+}
+
+void register_health_state(StatusBoard& board, const PoseChannel& channel, const EstimatorLoop& loop) {
+  auto latest = [&channel] { return channel.latest(); };
+  board.add_text("health", "state", [latest, &loop] {
+    const auto p = latest();
+    if (!loop.initialized() || !p) return std::string(loop.counters().resets.load() > 0 ? "recovering" : "initializing");
+    return std::string(to_string(p->status));
+  });
+  board.add_text("health", "cause", [latest] {
+    const auto p = latest();
+    return p ? std::string(to_string(p->cause)) : std::string("waiting_for_init");
+  });
+  board.add_text("health", "sensors", [latest] {
+    const auto p = latest();
+    return p ? sensor_names(p->cause_sensors) : std::string();
+  });
+  board.add_text("health", "summary", [latest] {
+    const auto p = latest();
+    return p ? describe(health_of(*p)) : std::string("initializing");
+  });
 }
 
 }  // namespace
@@ -201,6 +233,7 @@ int run_daemon(const AppOptions& o) {
     register_queue_status(board, "queues.camera_features", queues.features);
     register_health(board, health);
     loop.register_status(board);
+    register_health_state(board, channel, loop);
     poses.register_status(board);
     outputs->register_status(board);
     output_threads.register_status(board);
@@ -246,6 +279,7 @@ int run_daemon(const AppOptions& o) {
     const auto watchdog = SystemdNotifier::watchdog_interval();
     std::int64_t next_ping = 0;
     RateLimiter health_log(10, 1'000'000'000);
+    HealthJournal journal;
     for (;;) {
       if (status) status->serve(kTickMs);
       else std::this_thread::sleep_for(std::chrono::milliseconds(kTickMs));
@@ -255,6 +289,7 @@ int run_daemon(const AppOptions& o) {
       queues.wake();  // keeps the estimator loop's heartbeat going while sensors are silent
       watch_health(health, config, health_log);
       if (recorder) recording_watch.check(*recorder);
+      journal_health(channel, journal);
       const std::int64_t now = monotonic_now_ns();
       if (!replay) {
         std::string now_status = sensor_summary(config, health, now);

@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/sensor_health.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd/drivers/common/clock_translator.hpp"
@@ -92,11 +93,14 @@ class CameraThread {
 
  private:
   void run(std::stop_token stop);
+  bool image_faulty(const CameraFrame& frame);
 
   const DaemonConfig& config_;
   SensorQueues& queues_;
   pipeline::CameraFrontEnd front_end_;
+  ImageMonitor image_monitor_;
   std::atomic<std::uint64_t> frames_rejected_{0};
+  std::atomic<std::uint64_t> frames_frozen_{0}, frames_dark_{0};
   std::jthread thread_;
 };
 

@@ -4,7 +4,7 @@
 // calibration estimates (CALIB.txt) after every filter update. Formats: docs/evaluation.md.
 //
 //   lic-replay --config FILE --recording DIR --trajectory-out EST.txt
-//              [--covariance-out COV.txt] [--calibration-out CALIB.txt] [--sensors imu,camera]
+//              [--covariance-out COV.txt] [--calibration-out CALIB.txt] [--sensors imu,camera,lidar]
 //              [--timing] [--stats-out STATS.csv]
 #include <algorithm>
 #include <cstdio>
@@ -20,6 +20,8 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
+#include "licd/daemon/daemon_config.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 #include "licd/eval/calibration.hpp"
 #include "licd/eval/nees.hpp"
 #include "licd/tools/trajectory_io.hpp"
@@ -120,12 +122,24 @@ void print_timing(const StageTimes& t) {
                median_ms(total));
 }
 
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error("cannot read " + path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// The sensors to run: --sensors when given (each must be enabled in the configuration),
+// otherwise those the configuration enables and the recording holds.
+std::set<std::string> sensors_to_use(const std::string& option, const licd::daemon::DaemonConfig& c,
+                                     const licd::recording::SourceContents& contents) {
+  std::set<std::string> use;
+  if (!option.empty()) {
+    std::stringstream ss(option);
+    for (std::string s; std::getline(ss, s, ',');) use.insert(s);
+    if (use.count("imu") == 0) throw std::runtime_error("--sensors must include imu (the base sensor)");
+    for (const auto& s : use) {
+      if (s != "imu" && s != "camera" && s != "lidar") throw std::runtime_error("unknown sensor '" + s + "'");
+    }
+    return use;
+  }
+  use.insert("imu");
+  if (c.camera.enabled && !contents.cameras.empty()) use.insert("camera");
+  if (c.lidar.enabled && contents.lidar) use.insert("lidar");
+  return use;
 }
 
 }  // namespace
@@ -134,39 +148,45 @@ int main(int argc, char** argv) {
   CLI::App app{"lic-replay: run the licd estimator over a recording"};
   app.set_version_flag("--version", licd::version_text("lic-replay"));
   std::string config_path, recording_dir, trajectory_out, covariance_out, calibration_out, stats_out;
-  std::string sensors = "imu,camera";
+  std::string sensors;  // empty: what the configuration enables and the recording holds
   bool timing = false;
-  app.add_option("--config", config_path, "estimator configuration (YAML)")->required();
+  app.add_option("--config", config_path, "licd configuration (config/licd.yaml) or estimator-only (config/estimator/*.yaml)")->required();
   app.add_option("--recording", recording_dir,
                  "licd recording directory, or EuRoC/TUM-VI dataset folder (holding mav0/, or mav0/ itself)")
       ->required();
   app.add_option("--trajectory-out", trajectory_out, "EST.txt: TUM trajectory")->required();
   app.add_option("--covariance-out", covariance_out, "COV.txt: 6x6 (orientation, position) covariance");
   app.add_option("--calibration-out", calibration_out, "CALIB.txt: camera-IMU calibration");
-  app.add_option("--sensors", sensors, "comma-separated: imu, camera, lidar");
+  app.add_option("--sensors", sensors, "comma-separated: imu, camera, lidar (default: those the configuration enables and the recording holds)");
   app.add_option("--stats-out", stats_out, "STATS.csv: per-update stage CPU times and counts");
   app.add_flag("--timing", timing, "print the median CPU time of tracking and filter update per frame");
   CLI11_PARSE(app, argc, argv);
 
   try {
-    std::set<std::string> use;
-    std::stringstream ss(sensors);
-    for (std::string s; std::getline(ss, s, ',');) use.insert(s);
-    if (use.count("imu") == 0) throw std::runtime_error("--sensors must include imu (the base sensor)");
-    for (const auto& s : use) {
-      if (s != "imu" && s != "camera" && s != "lidar") throw std::runtime_error("unknown sensor '" + s + "'");
-    }
-
-    // The source's calibration (a dataset's sensor.yaml) where the configuration is silent.
+    // The configuration (daemon or estimator-only file) on the source's calibration (a
+    // dataset's sensor.yaml) where the file's estimator section is silent; the rig sections
+    // (extrinsics:, noise:) win over both.
     auto source = licd::recording::open_replay_source(recording_dir);
-    const auto cfg = licd::pipeline::estimator_config_for_source(read_text(config_path), source->contents());
-    if (!cfg.ok) throw std::runtime_error(config_path + ": " + cfg.error);
-    licd::estimator::EstimatorConfig config = cfg.config;
-    config.camera.enabled = config.camera.enabled && use.count("camera") != 0;
-    config.lidar.enabled = config.lidar.enabled && use.count("lidar") != 0;
-    if (use.count("lidar") != 0 && !config.lidar.enabled) {
-      std::cerr << "lic-replay: warning: lidar.enabled is false in " << config_path << "; LiDAR ignored\n";
+    licd::daemon::DaemonConfig daemon_config = licd::daemon::load_licd_config(config_path);
+    YAML::Emitter estimator_text;
+    estimator_text << daemon_config.estimator;
+    const bool silent = !daemon_config.estimator.IsDefined() || daemon_config.estimator.IsNull();
+    const auto cfg = licd::pipeline::estimator_config_for_source(silent ? "" : estimator_text.c_str(), source->contents());
+    if (!cfg.ok) throw std::runtime_error(config_path + ": estimator: " + cfg.error);
+    daemon_config.estimator_config = cfg.config;
+    licd::daemon::reapply_rig_sections(daemon_config);
+    const std::set<std::string> use = sensors_to_use(sensors, daemon_config, source->contents());
+    licd::estimator::EstimatorConfig config = daemon_config.estimator_config;
+    config.camera.enabled = daemon_config.camera.enabled && use.count("camera") != 0;
+    config.lidar.enabled = daemon_config.lidar.enabled && use.count("lidar") != 0;
+    for (const char* s : {"camera", "lidar"}) {
+      const bool on = std::string(s) == "camera" ? config.camera.enabled : config.lidar.enabled;
+      if (use.count(s) != 0 && !on) {
+        std::cerr << "lic-replay: warning: the " << s << " is not enabled in " << config_path << "; ignored\n";
+      }
     }
+    std::fprintf(stderr, "lic-replay: sensors imu%s%s\n", config.camera.enabled ? ",camera" : "",
+                 config.lidar.enabled ? ",lidar" : "");
 
     // recording -> decoders, KLT front end -> estimator (licd::pipeline); one line per update.
     licd::pipeline::RecordingPipeline pipeline(config, std::move(source));
@@ -187,9 +207,11 @@ int main(int argc, char** argv) {
     pipeline.run([&](const FeedResult& r) { write_updates(r, est, out); });
 
     if (const licd::pipeline::LidarInput* lidar = pipeline.lidar()) {
-      std::fprintf(stderr, "lic-replay: %llu lidar sweeps, %llu lidar packets rejected\n",
+      std::fprintf(stderr, "lic-replay: %llu lidar sweeps, %llu lidar packets rejected, %llu sweeps not fused "
+                   "(overlapping the previous one)\n",
                    static_cast<unsigned long long>(lidar->sweeps()),
-                   static_cast<unsigned long long>(lidar->packets_rejected()));
+                   static_cast<unsigned long long>(lidar->packets_rejected()),
+                   static_cast<unsigned long long>(pipeline.sweeps_rejected_order()));
       out.lidar_summary.print(stderr);
     }
     const std::uint64_t frames_rejected = pipeline.frames_rejected();
