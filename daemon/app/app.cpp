@@ -132,9 +132,11 @@ int report_replay(const std::string& dir, const std::vector<std::string>& damage
   log_line(damage.empty() ? LogPriority::kInfo : LogPriority::kWarning,
            "licd: replay of " + dir + ": " + std::to_string(imu_samples) + " IMU samples decoded, " +
                (damage.empty() ? std::string("no damage found") : std::to_string(damage.size()) + " problems (above)"));
-  if (imu_samples > 0) return 0;
+  if (imu_samples > 0) return kExitOk;
   log_line(LogPriority::kError, "licd: nothing usable replayed from " + dir + ": no IMU sample decoded (the base sensor)");
-  return 1;
+  return kExitFailure;
+}
+
 // One journal line per change of the published health, with its cause.
 void journal_health(const PoseChannel& channel, HealthJournal& journal) {
   const std::optional<PoseRecord> latest = channel.latest();
