@@ -256,7 +256,7 @@ TEST(EstimatorEndToEnd, UnhappyPathsWarnAndCarryOn) {
   o.blank_from = 6.0;
   o.blank_to = 7.0;
   o.gap_from = 9.0;
-  o.gap_to = 9.3;
+  o.gap_to = 9.2;  // propagated across; beyond init.recovery_gap_s (0.25 s) the filter restarts
   o.past_frame_at = 11.0;
   Estimator est(test_config());
   const RunResult r = run(est, o);

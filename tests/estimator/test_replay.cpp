@@ -62,7 +62,7 @@ TEST(LicReplay, InitializesFromAnImuRecordingAndWritesTheTrajectory) {
   const auto traj = licd::tools::read_tum(est);
   ASSERT_GE(traj.poses.size(), 1u);
   const auto& first = traj.poses.front();
-  EXPECT_NEAR(first.t, 3.0, 1.1);  // the still window before the shaking
+  EXPECT_NEAR(first.t, 1.5, 0.1);  // data from 1 s; the first still window (init.window_s 0.5 s): a start at rest at once
   EXPECT_LT(first.p_IinG.norm(), 1e-9);
   // Level IMU: the gravity-aligned start orientation has no roll or pitch.
   const Eigen::Vector3d up = first.q_ItoG.toRotationMatrix() * Eigen::Vector3d::UnitZ();
