@@ -13,6 +13,7 @@ add_library(licd_sim STATIC
   src/streams.cpp
   src/outputs.cpp
   src/live.cpp
+  src/real_imu.cpp
   src/faults.cpp
 )
 add_library(licd::sim ALIAS licd_sim)
