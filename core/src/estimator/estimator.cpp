@@ -148,6 +148,7 @@ void Estimator::try_initialize(FeedResult& out) {
   state_.P = init->P;
   add_calibration_variables();
   initialized_ = true;
+  init_time_ = init->time;
   recovery_seed_.reset();
   out.updates.push_back(estimate());
   process_ready_frames(out);

@@ -45,7 +45,8 @@ double Estimator::sweep_end_imu(const LidarSweep& sweep) const {
 FeedResult Estimator::feed_lidar(const LidarSweep& sweep) {
   FeedResult out;
   if (!config_.lidar.enabled) return out;
-  if (!initialized_) {
+  // A sweep that began before the filter started (the start falls into it) is before init too.
+  if (!initialized_ || sweep_start_imu(sweep) <= init_time_) {
     report(out, Diagnostic::kSweepBeforeInit);
     return out;
   }

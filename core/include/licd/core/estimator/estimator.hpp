@@ -124,6 +124,7 @@ class Estimator {
   MotionInitializer motion_initializer_;
   std::optional<RecoverySeed> recovery_seed_;  // set between a restart and the new filter
   std::uint64_t reset_count_ = 0;
+  double init_time_ = -1e300;  // when the running filter started: older inputs are "before init"
   State state_;
   FeatureDatabase features_;
   std::deque<FeatureFrame> pending_frames_;
