@@ -188,5 +188,41 @@ TEST(Vlp16Decoder, ImplausibleAzimuthJumpsAreCountedNotInterpolated) {
   EXPECT_NEAR(at(out, 3, 31).azimuth_deg, raw.blocks[3].azimuth_cdeg / 100.0, 1e-12);
 }
 
+// A rejected block (azimuth out of range) loses its own returns only; its neighbours
+// interpolate over it with the mean advance.
+TEST(Vlp16Decoder, ARejectedBlockLosesOnlyItsReturns) {
+  auto bytes = encode(make_packet(1000, 0, ReturnMode::Strongest, 40));
+  bytes[5 * 100 + 2] = 0xFF;  // block 5: azimuth 65535
+  bytes[5 * 100 + 3] = 0xFF;
+  RawDataPacket raw;
+  ASSERT_EQ(parse_data_packet(bytes, raw), ParseStatus::Ok);
+  PacketDecoder decoder;
+  DecodedPacket out;
+  decoder.decode(raw, out);
+  EXPECT_EQ(out.count, static_cast<std::size_t>(11 * kChannelsPerBlock));
+  EXPECT_EQ(find(out, 5, 0), nullptr);
+  EXPECT_EQ(decoder.stats().rejected_blocks, 1U);
+  EXPECT_EQ(decoder.stats().azimuth_gap_anomalies, 0U);
+  // Block 4 (11.60 deg): its second sequence lies half-way to where block 5 would be.
+  EXPECT_NEAR(at(out, 4, 16).azimuth_deg, 11.80, 1e-9);
+  EXPECT_NEAR(at(out, 6, 0).azimuth_deg, 12.40, 1e-9);
+}
+
+// The real firmware's 36000 at the wrap decodes as 0 deg and keeps its 32 returns.
+TEST(Vlp16Decoder, AzimuthAtTheWrapKeepsItsReturns) {
+  auto bytes = encode(make_packet(35560, 0, ReturnMode::Strongest, 40));
+  bytes[11 * 100 + 2] = 0xA0;  // 36000 = 0x8CA0
+  bytes[11 * 100 + 3] = 0x8C;
+  RawDataPacket raw;
+  ASSERT_EQ(parse_data_packet(bytes, raw), ParseStatus::Ok);
+  PacketDecoder decoder;
+  DecodedPacket out;
+  decoder.decode(raw, out);
+  EXPECT_EQ(out.count, static_cast<std::size_t>(kReturnsPerPacket));
+  EXPECT_NEAR(at(out, 11, 0).azimuth_deg, 0.0, 1e-9);
+  EXPECT_NEAR(at(out, 10, 16).azimuth_deg, 359.80, 1e-9);
+  EXPECT_EQ(decoder.stats().azimuth_gap_anomalies, 0U);
+}
+
 }  // namespace
 }  // namespace licd::vlp16

@@ -63,11 +63,16 @@ TEST(Vlp16Wire, MalformedDataPacketsAreRejectedWithTheirReason) {
   EXPECT_EQ(parse_data_packet(bad_flag, out), ParseStatus::BadBlockFlag);
 
   auto bad_azimuth = good;
-  bad_azimuth[11 * 100 + 2] = 0xA0;  // 36000 = 0x8CA0
-  bad_azimuth[11 * 100 + 3] = 0x8C;
+  for (int b = 0; b < kBlocksPerPacket; ++b) {
+    bad_azimuth[static_cast<std::size_t>(b) * 100 + 2] = 0xA1;  // 36001 = 0x8CA1 everywhere
+    bad_azimuth[static_cast<std::size_t>(b) * 100 + 3] = 0x8C;
+  }
   EXPECT_EQ(parse_data_packet(bad_azimuth, out), ParseStatus::BadAzimuth);
-  bad_azimuth[11 * 100 + 2] = 0x9F;  // 35999 is valid
-  EXPECT_EQ(parse_data_packet(bad_azimuth, out), ParseStatus::Ok);
+  EXPECT_EQ(out.timestamp_us, 77U);  // untouched
+  auto wrap = good;
+  wrap[11 * 100 + 2] = 0xA0;  // 36000 = 0x8CA0: the firmware's 0 deg, not a bad packet
+  wrap[11 * 100 + 3] = 0x8C;
+  EXPECT_EQ(parse_data_packet(wrap, out), ParseStatus::Ok);
 
   auto bad_mode = good;
   bad_mode[1204] = 0x00;
@@ -81,6 +86,39 @@ TEST(Vlp16Wire, MalformedDataPacketsAreRejectedWithTheirReason) {
   EXPECT_EQ(parse_data_packet(bad_time, out), ParseStatus::BadTimestamp);
   // Rejections leave the output untouched.
   EXPECT_EQ(out.timestamp_us, 5000U);
+}
+
+void set_azimuth(std::array<std::uint8_t, kDataPacketSize>& bytes, int block, std::uint16_t cdeg) {
+  bytes[static_cast<std::size_t>(block) * 100 + 2] = static_cast<std::uint8_t>(cdeg & 0xFF);
+  bytes[static_cast<std::size_t>(block) * 100 + 3] = static_cast<std::uint8_t>(cdeg >> 8);
+}
+
+// Real VLP-16 firmware writes 36000 in the block at the wrap: 0 degrees, not a bad packet.
+TEST(Vlp16Wire, AzimuthAtTheWrapIsZeroDegrees) {
+  auto bytes = encode(make_packet(35560, 5000));  // block 11 would be at 36000
+  set_azimuth(bytes, 11, 36000);
+  RawDataPacket out;
+  ASSERT_EQ(parse_data_packet(bytes, out), ParseStatus::Ok);
+  EXPECT_EQ(out.blocks[11].azimuth_cdeg, 0);
+  EXPECT_EQ(out.rejected_blocks, 0);
+  EXPECT_EQ(out.blocks[11].distance_2mm[3], 1000 + 1100 + 3);
+}
+
+TEST(Vlp16Wire, AnOutOfRangeAzimuthRejectsOnlyItsBlock) {
+  auto bytes = encode(make_packet(100, 5000));
+  set_azimuth(bytes, 5, 36001);
+  set_azimuth(bytes, 0, 65535);
+  RawDataPacket out;
+  ASSERT_EQ(parse_data_packet(bytes, out), ParseStatus::Ok);
+  EXPECT_EQ(out.rejected_blocks, (1u << 5) | 1u);
+  EXPECT_TRUE(block_rejected(out, 5));
+  EXPECT_FALSE(block_rejected(out, 4));
+  // Rejected blocks carry no returns and a neighbour's azimuth (the next one for block 0).
+  EXPECT_EQ(out.blocks[5].distance_2mm[0], 0);
+  EXPECT_EQ(out.blocks[5].azimuth_cdeg, out.blocks[4].azimuth_cdeg);
+  EXPECT_EQ(out.blocks[0].azimuth_cdeg, out.blocks[1].azimuth_cdeg);
+  EXPECT_EQ(out.blocks[6].azimuth_cdeg, 100 + 6 * 40);
+  EXPECT_EQ(out.blocks[6].distance_2mm[2], 1000 + 600 + 2);
 }
 
 TEST(Vlp16Wire, PositionPacketRoundTripsByteExact) {

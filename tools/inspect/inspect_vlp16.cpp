@@ -71,11 +71,13 @@ void run_vlp16(const FileOptions& options) {
   std::array<std::uint64_t, kParseStatusCount> rejected{};
   std::set<std::string> modes, products;
   std::uint64_t packets = 0, returns = 0;
+  std::uint64_t index = 0;  // among the capture's data packets, rejected ones included
 
   std::printf("packet,block,channel,laser,time_us,azimuth_deg,distance_m,reflectivity,x,y,z\n");
   FileReadStats file_stats;
   read_capture(options.path, [&](const Datagram& d) {
     if (!is_data(d)) return;
+    const std::uint64_t packet_index = index++;
     const ParseStatus status = parse_data_packet(d.payload, *raw);
     if (status != ParseStatus::Ok) {
       ++rejected[static_cast<std::size_t>(status)];
@@ -89,7 +91,7 @@ void run_vlp16(const FileOptions& options) {
     products.insert(product);
     for (const DecodedReturn& r : decoded->view()) {
       std::printf("%llu,%d,%d,%d,%.3f,%.6f,%.3f,%d,%.6f,%.6f,%.6f\n",
-                  static_cast<unsigned long long>(packets), r.block, r.channel, r.laser,
+                  static_cast<unsigned long long>(packet_index), r.block, r.channel, r.laser,
                   raw->timestamp_us + r.time_offset_us(), r.azimuth_deg, r.distance_m,
                   r.reflectivity, r.x, r.y, r.z);
     }
@@ -118,6 +120,10 @@ void run_vlp16(const FileOptions& options) {
   std::fprintf(stderr, "model: %s%s\n", to_string(config.model.value_or(decoded->model)),
                config.model ? " (configured)" : "");
   print_rejections(rejected);
+  if (decoder.stats().rejected_blocks != 0) {
+    std::fprintf(stderr, "  rejected blocks (azimuth > 36000): %llu\n",
+                 static_cast<unsigned long long>(decoder.stats().rejected_blocks));
+  }
   print_file_stats(file_stats);
 }
 

@@ -1,6 +1,7 @@
 #include "licd/drivers/vlp16/decoder.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdio>
 #include <numbers>
@@ -174,14 +175,22 @@ Model PacketDecoder::resolve_model(std::uint8_t product_id) {
 }
 
 // Azimuth advance from this block (pair) to the next, in ticks; the last block(s) reuse the
-// previous advance, as the manual prescribes.
+// previous advance, as the manual prescribes. Rejected blocks (azimuth out of range) are
+// stepped over: the advance is the mean one up to the next accepted block. A rejected block
+// itself advances by 0 (it has no returns).
 int PacketDecoder::block_gap_cdeg(const RawDataPacket& packet, int block, int step,
                                   int& last_gap) const {
-  const int next = block + step;
+  if (packet.rejected_blocks != 0 && block_rejected(packet, block)) return 0;
+  int next = block + step;
+  int blocks_ahead = 1;
+  while (next < kBlocksPerPacket && packet.rejected_blocks != 0 && block_rejected(packet, next)) {
+    next += step;
+    ++blocks_ahead;
+  }
   if (next < kBlocksPerPacket) {
     const int a0 = packet.blocks[static_cast<std::size_t>(block)].azimuth_cdeg;
     const int a1 = packet.blocks[static_cast<std::size_t>(next)].azimuth_cdeg;
-    last_gap = forward_ticks(a0, a1);
+    last_gap = forward_ticks(a0, a1) / blocks_ahead;
   }
   return last_gap > config_.max_block_azimuth_gap_cdeg ? 0 : last_gap;
 }
@@ -248,13 +257,16 @@ template <class Sink>
   int previous_azimuth = -1;
   for (int b = 0; b < kBlocksPerPacket; ++b) {
     const int gap = block_gap_cdeg(packet, b, step, last_gap);
-    if (last_gap > config_.max_block_azimuth_gap_cdeg) ++stats_.azimuth_gap_anomalies;
+    if (last_gap > config_.max_block_azimuth_gap_cdeg && !block_rejected(packet, b)) {
+      ++stats_.azimuth_gap_anomalies;
+    }
     block_sincos(packet.blocks[static_cast<std::size_t>(b)].azimuth_cdeg, previous_azimuth, cos0,
                  sin0);
     decode_block(packet, b, gap, table, cos0, sin0, sink);
     if (bounds) set_bounds(packet, b, gap, *bounds);
   }
   ++stats_.packets;
+  stats_.rejected_blocks += static_cast<std::uint64_t>(std::popcount(packet.rejected_blocks));
 }
 
 void PacketDecoder::set_bounds(const RawDataPacket& packet, int block, int gap_cdeg,

@@ -63,7 +63,7 @@ const char* to_string(ParseStatus status) {
     case ParseStatus::Ok: return "ok";
     case ParseStatus::WrongSize: return "wrong size";
     case ParseStatus::BadBlockFlag: return "bad block flag";
-    case ParseStatus::BadAzimuth: return "azimuth >= 36000";
+    case ParseStatus::BadAzimuth: return "azimuth > 36000 in every block";
     case ParseStatus::BadReturnMode: return "bad return mode";
     case ParseStatus::BadTimestamp: return "timestamp >= 1 h";
     case ParseStatus::BadPpsStatus: return "bad PPS status";
@@ -138,24 +138,55 @@ void copy_returns(const std::uint8_t* __restrict p, std::uint16_t* __restrict di
 }
 }  // namespace
 
+// Real firmware writes 36000 at the wrap (one block of a 1200 rpm capture): it is 0 degrees.
+// Anything above is out of range: that block alone is dropped.
+namespace {
+constexpr std::uint16_t kAzimuthAtWrap = 36000;
+
+// A rejected block carries no returns and the azimuth of its nearest accepted neighbour
+// (earlier first), so interpolation across it stays within the accepted blocks.
+void blank_rejected_blocks(RawDataPacket& out) {
+  int previous_accepted = -1;
+  for (int b = 0; b < kBlocksPerPacket; ++b) {
+    if (!block_rejected(out, b)) {
+      previous_accepted = b;
+      continue;
+    }
+    int source = previous_accepted;
+    for (int n = b + 1; source < 0 && n < kBlocksPerPacket; ++n) {
+      if (!block_rejected(out, n)) source = n;
+    }
+    RawBlock& blank = out.blocks[static_cast<std::size_t>(b)];
+    blank.azimuth_cdeg = out.blocks[static_cast<std::size_t>(source)].azimuth_cdeg;
+    blank.distance_2mm.fill(0);
+    blank.reflectivity.fill(0);
+  }
+}
+}  // namespace
+
 ParseStatus parse_data_packet(std::span<const std::uint8_t> payload, RawDataPacket& out) {
   if (payload.size() != kDataPacketSize) return ParseStatus::WrongSize;
   const std::uint8_t* bytes = payload.data();
   // Validate before writing so that `out` is untouched on rejection.
+  std::uint16_t rejected_blocks = 0;
   for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
     const std::uint8_t* p = bytes + b * kBlockSize;
     if (read_u16(p) != kBlockFlag) return ParseStatus::BadBlockFlag;
-    if (read_u16(p + 2) >= kAzimuthTicksPerTurn) return ParseStatus::BadAzimuth;
+    if (read_u16(p + 2) > kAzimuthAtWrap) rejected_blocks |= static_cast<std::uint16_t>(1u << b);
   }
+  if (rejected_blocks == (1u << kBlocksPerPacket) - 1) return ParseStatus::BadAzimuth;
   const std::uint32_t timestamp_us = read_u32(bytes + kTimestampOffset);
   if (timestamp_us >= kMicrosecondsPerHour) return ParseStatus::BadTimestamp;
   if (!valid_return_mode(bytes[kReturnModeOffset])) return ParseStatus::BadReturnMode;
 
   for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
     const std::uint8_t* p = bytes + b * kBlockSize;
-    out.blocks[b].azimuth_cdeg = read_u16(p + 2);
+    const std::uint16_t azimuth = read_u16(p + 2);
+    out.blocks[b].azimuth_cdeg = azimuth == kAzimuthAtWrap ? 0 : azimuth;
     copy_returns(p + 4, out.blocks[b].distance_2mm.data(), out.blocks[b].reflectivity.data());
   }
+  out.rejected_blocks = rejected_blocks;
+  if (rejected_blocks != 0) blank_rejected_blocks(out);
   out.timestamp_us = timestamp_us;
   out.return_mode = static_cast<ReturnMode>(bytes[kReturnModeOffset]);
   out.product_id = bytes[kProductIdOffset];

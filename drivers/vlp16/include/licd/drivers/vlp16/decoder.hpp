@@ -97,6 +97,7 @@ struct DecoderStats {
   std::uint64_t returns = 0;                   // returns emitted (after selection)
   std::uint64_t product_mismatch_packets = 0;  // product id unknown or not the configured model
   std::uint64_t azimuth_gap_anomalies = 0;     // blocks decoded without interpolation
+  std::uint64_t rejected_blocks = 0;  // blocks with an azimuth > 36000: no returns, rest decoded
 };
 
 class PacketDecoder {

@@ -4,7 +4,8 @@
 // simulator encodes with it and the driver decodes with it.
 //
 // Data packet (1206 bytes, port 2368), all integers little-endian:
-//   12 blocks x 100 bytes: flag FF EE, azimuth (uint16, 0.01 deg, < 36000),
+//   12 blocks x 100 bytes: flag FF EE, azimuth (uint16, 0.01 deg, < 36000; real firmware
+//                          writes 36000 for 0 at the wrap),
 //                          32 x { distance (uint16, 2 mm, 0 = no return), reflectivity (uint8) }
 //   timestamp (uint32, microseconds past the top of the hour), return mode (uint8), product id.
 // Position packet (512 bytes, port 8308):
@@ -58,7 +59,14 @@ struct RawDataPacket {
   std::uint32_t timestamp_us = 0;  // of the first firing, microseconds past the hour
   ReturnMode return_mode = ReturnMode::Strongest;
   std::uint8_t product_id = kProductIdVlp16;
+  // Bit b set: block b's azimuth was out of range (> 36000). The parser blanks such a block
+  // (no returns, a neighbour's azimuth); the encoders ignore this field.
+  std::uint16_t rejected_blocks = 0;
 };
+
+inline bool block_rejected(const RawDataPacket& packet, int block) {
+  return (packet.rejected_blocks >> block) & 1u;
+}
 
 enum class PpsStatus { None, Synchronizing, Locked, Error };
 
@@ -74,7 +82,7 @@ enum class ParseStatus : std::uint8_t {
   Ok,
   WrongSize,      // payload length differs from the packet size
   BadBlockFlag,   // a block does not start with FF EE
-  BadAzimuth,     // azimuth >= 36000
+  BadAzimuth,     // every block's azimuth > 36000 (single blocks: RawDataPacket::rejected_blocks)
   BadReturnMode,  // not 0x37 / 0x38 / 0x39
   BadTimestamp,   // >= one hour of microseconds
   BadPpsStatus,   // PPS byte > 3
@@ -92,7 +100,8 @@ void encode_data_packet(const RawDataPacket& packet, std::span<std::uint8_t, kDa
 void encode_position_packet(const RawPositionPacket& packet,
                             std::span<std::uint8_t, kPositionPacketSize> out);
 
-// Parsers: validate everything, fill `out` only on Ok.
+// Parsers: validate everything, fill `out` only on Ok. A data packet with some blocks out of
+// range is Ok: those blocks are marked in rejected_blocks and carry no returns.
 ParseStatus parse_data_packet(std::span<const std::uint8_t> payload, RawDataPacket& out);
 ParseStatus parse_position_packet(std::span<const std::uint8_t> payload, RawPositionPacket& out);
 
