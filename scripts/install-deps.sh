@@ -11,6 +11,7 @@ packages=(
   libboost-dev libyaml-cpp-dev libpcap-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libspdlog-dev libsystemd-dev
+  libpng-dev zlib1g-dev libssl-dev   # PNG checks and decoding; HMAC-SHA256 of pose datagrams
   socat tcpdump python3 python3-matplotlib
   python3-canmatrix nodejs
   user-mode-linux can-utils kmod iproute2   # SocketCAN test in a UML guest (tests/daemon/can_vm)

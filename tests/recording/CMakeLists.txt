@@ -5,3 +5,4 @@ licd_add_test(test_recording_manifest SOURCES test_manifest.cpp LIBS licd::recor
 licd_add_test(test_clock_translator SOURCES test_clock_translator.cpp LIBS licd::driver_common)
 licd_add_test(test_recording_reader SOURCES test_recording_reader.cpp LIBS licd::recording)
 licd_add_test(test_recorder SOURCES test_recorder.cpp LIBS licd::recording)
+licd_add_test(test_recording_file_modes SOURCES test_file_modes.cpp LIBS licd::recording)

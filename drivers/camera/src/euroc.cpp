@@ -1,5 +1,7 @@
 #include "licd/drivers/camera/euroc.hpp"
 
+#include "licd/drivers/common/file_modes.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <sstream>
@@ -69,11 +71,29 @@ std::vector<EurocEntry> parse_euroc_csv(const std::string& text, EurocReaderStat
 
 EurocWriter::EurocWriter(const std::filesystem::path& cam_dir, ImageFormat format)
     : cam_dir_(cam_dir), extension_(format == ImageFormat::Pgm ? ".pgm" : ".png") {
-  std::filesystem::create_directories(cam_dir_ / "data");
+  create_directories_with_mode(cam_dir_ / "data");
+  create_file_with_mode(cam_dir_ / "data.csv");  // ofstream keeps the mode
   csv_.open(cam_dir_ / "data.csv", std::ios::binary | std::ios::trunc);
   if (!csv_) throw std::runtime_error("euroc: cannot create " + (cam_dir_ / "data.csv").string());
   csv_ << "#timestamp [ns],filename\n";
 }
+
+namespace {
+// The image in a file of mode 0640 whatever the umask (the encoder keeps the mode of the file
+// created first); nothing is left behind when the image is refused.
+bool write_image_file(const std::filesystem::path& file, const GrayImage& image) {
+  if (image.empty()) return false;
+  try {
+    create_file_with_mode(file);
+  } catch (const std::exception&) {
+    return false;
+  }
+  if (write_gray_image(file, image)) return true;
+  std::error_code ec;
+  std::filesystem::remove(file, ec);
+  return false;
+}
+}  // namespace
 
 bool EurocWriter::write(std::int64_t stamp_ns, const GrayImage& image) {
   if (!csv_.is_open() || stamp_ns < 0 || (last_stamp_ns_ && stamp_ns <= *last_stamp_ns_)) {
@@ -81,7 +101,7 @@ bool EurocWriter::write(std::int64_t stamp_ns, const GrayImage& image) {
     return false;
   }
   const std::string name = std::to_string(stamp_ns) + extension_;
-  if (!write_gray_image(cam_dir_ / "data" / name, image)) {
+  if (!write_image_file(cam_dir_ / "data" / name, image)) {
     ++stats_.rejected;
     return false;
   }
@@ -119,6 +139,17 @@ std::optional<std::int64_t> EurocReader::peek_stamp() const {
   return entries_[next_index_].stamp_ns;
 }
 
+void EurocReader::count_damage(const ImageCheck& check, const std::string& filename) {
+  switch (check.damage) {
+    case ImageDamage::kNone: return;
+    case ImageDamage::kZeroBytes: ++stats_.zero_byte_images; break;
+    case ImageDamage::kTruncated: ++stats_.truncated_images; break;
+    case ImageDamage::kCorrupt: ++stats_.corrupt_images; break;
+    case ImageDamage::kWrongSize: ++stats_.wrong_size_images; break;
+  }
+  stats_.last_damage = filename + ": " + to_string(check.damage) + ": " + check.detail;
+}
+
 std::optional<CameraFrame> EurocReader::next() {
   while (next_index_ < entries_.size()) {
     const EurocEntry& entry = entries_[next_index_++];
@@ -128,11 +159,12 @@ std::optional<CameraFrame> EurocReader::next() {
       ++stats_.missing_images;
       continue;
     }
-    GrayImage image = read_gray_image(file);
-    if (image.empty()) {
-      ++stats_.corrupt_images;
+    DecodedImage decoded = read_gray_image_checked(file, expected_);
+    if (!decoded.check.ok()) {
+      count_damage(decoded.check, entry.filename);
       continue;
     }
+    GrayImage image = std::move(decoded.image);
     CameraFrame frame;
     frame.stamp = Stamp{entry.stamp_ns, entry.stamp_ns, entry.stamp_ns};
     frame.camera_id = camera_id_;

@@ -1,5 +1,7 @@
 #include "licd/drivers/recording/manifest.hpp"
 
+#include "licd/drivers/common/file_modes.hpp"
+
 #include <array>
 #include <ctime>
 #include <fstream>
@@ -210,6 +212,11 @@ void write_manifest(const std::filesystem::path& path, const Manifest& manifest)
   const std::string text = manifest_to_yaml(manifest);
   // Write then rename, so that a crash never leaves a half-written manifest.
   const std::filesystem::path temporary = file.string() + ".tmp";
+  try {
+    create_file_with_mode(temporary);  // 0640 whatever the umask; rename keeps it
+  } catch (const std::exception& e) {
+    throw ManifestError(e.what());
+  }
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
     out << text;

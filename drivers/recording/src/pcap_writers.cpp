@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "licd/drivers/common/file_modes.hpp"
 #include "pcap_file.hpp"
 
 namespace licd::recording {
@@ -86,6 +87,12 @@ PcapFile::PcapFile(const std::filesystem::path& path, int link_type,
     : path_(path), monotonic_to_realtime_ns_(monotonic_to_realtime_ns) {
   pcap_ = pcap_open_dead_with_tstamp_precision(link_type, kSnapLength, PCAP_TSTAMP_PRECISION_NANO);
   if (pcap_ == nullptr) throw std::runtime_error("pcap: cannot create a writer for " + path.string());
+  try {
+    create_file_with_mode(path);  // pcap_dump_open keeps the mode: 0640 whatever the umask
+  } catch (const std::exception& e) {
+    pcap_close(pcap_);
+    throw std::runtime_error(std::string("pcap: ") + e.what());
+  }
   dumper_ = pcap_dump_open(pcap_, path.c_str());
   if (dumper_ == nullptr) {
     const std::string error = pcap_geterr(pcap_);

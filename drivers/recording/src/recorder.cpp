@@ -6,6 +6,7 @@
 
 #include <boost/lockfree/spsc_queue.hpp>
 
+#include "licd/drivers/common/file_modes.hpp"
 #include "licd/drivers/common/host_clock.hpp"
 #include "licd/drivers/recording/euroc_image_writer.hpp"
 #include "licd/drivers/recording/pcap_writers.hpp"
@@ -113,7 +114,7 @@ void Recorder::Impl::close_files() {
 
 Recorder::Recorder(const std::filesystem::path& dir, Manifest manifest, RecorderOptions options) {
   if (manifest.cameras.size() > 1) throw std::invalid_argument("Recorder: records one camera, manifest lists more");
-  std::filesystem::create_directories(dir);
+  create_directories_with_mode(dir);
   if (std::filesystem::exists(dir / kManifestFile)) {
     throw std::runtime_error("Recorder: " + dir.string() + " already holds a recording");
   }

@@ -125,7 +125,7 @@ struct RecordingReader::Source {
   std::int64_t last_arrival_ns = std::numeric_limits<std::int64_t>::min();
 };
 
-RecordingReader::RecordingReader(const std::filesystem::path& dir)
+RecordingReader::RecordingReader(const std::filesystem::path& dir, const ReaderOptions& options)
     : dir_(dir), manifest_(read_manifest(dir)) {
   if (manifest_.lidar) open_pcap(manifest_.lidar->file, Event::LidarUdp);
   if (manifest_.imu) open_pcap(manifest_.imu->file, Event::ImuSerial);
@@ -135,6 +135,7 @@ RecordingReader::RecordingReader(const std::filesystem::path& dir)
     source->name = manifest_.cameras[i].name;
     try {
       source->camera = std::make_unique<camera::EurocReader>(dir_ / source->name, static_cast<int>(i));
+      if (i < options.image_sizes.size()) source->camera->set_expected_size(options.image_sizes[i]);
     } catch (const std::exception& e) {
       ++stats_.unreadable_files;
       stats_.errors.push_back(e.what());
@@ -251,6 +252,10 @@ const ReaderStats& RecordingReader::stats() const {
     stats_.camera.out_of_order += c.out_of_order;
     stats_.camera.missing_images += c.missing_images;
     stats_.camera.corrupt_images += c.corrupt_images;
+    stats_.camera.zero_byte_images += c.zero_byte_images;
+    stats_.camera.truncated_images += c.truncated_images;
+    stats_.camera.wrong_size_images += c.wrong_size_images;
+    if (!c.last_damage.empty()) stats_.camera.last_damage = source->name + "/" + c.last_damage;
   }
   return stats_;
 }

@@ -5,10 +5,13 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "licd/core/measurements.hpp"
+#include "licd/drivers/camera/image_check.hpp"
 
 namespace licd::camera {
 
@@ -45,7 +48,11 @@ struct EurocReaderStats {
   std::uint64_t bad_rows = 0;         // unparsable timestamp, missing or unsafe file name
   std::uint64_t out_of_order = 0;     // rows whose stamp did not increase (sorted, duplicates dropped)
   std::uint64_t missing_images = 0;   // listed but absent
-  std::uint64_t corrupt_images = 0;   // present but not decodable
+  std::uint64_t corrupt_images = 0;   // present but not decodable (not the format, bad CRC, ...)
+  std::uint64_t zero_byte_images = 0;   // empty files
+  std::uint64_t truncated_images = 0;   // cut short (PNG without IEND, PGM short of pixels)
+  std::uint64_t wrong_size_images = 0;  // header's size is not the expected one: not decoded
+  std::string last_damage;              // the latest damaged image: file and what is wrong
 };
 
 struct EurocEntry {
@@ -65,17 +72,22 @@ class EurocReader {
 
   // The next decodable frame. stamp.sensor_ns = host_ns = arrival_ns = the csv stamp.
   std::optional<CameraFrame> next();
+  // Images whose header declares another size are refused before decoding (wrong_size_images).
+  void set_expected_size(ExpectedImageSize size) { expected_ = size; }
   // Stamp of the entry next() will try next (it may still turn out missing or corrupt).
   std::optional<std::int64_t> peek_stamp() const;
   const EurocReaderStats& stats() const { return stats_; }
   std::size_t size() const { return entries_.size(); }
 
  private:
+  void count_damage(const ImageCheck& check, const std::string& filename);
+
   std::filesystem::path cam_dir_;
   int camera_id_;
   std::vector<EurocEntry> entries_;
   std::size_t next_index_ = 0;
   std::uint32_t sequence_ = 0;
+  ExpectedImageSize expected_;
   EurocReaderStats stats_;
 };
 
@@ -84,5 +96,14 @@ class EurocReader {
 bool write_gray_image(const std::filesystem::path& file, const GrayImage& image);
 // Empty image if absent or undecodable; colour images are converted to gray.
 GrayImage read_gray_image(const std::filesystem::path& file);
+
+// The same with the reason: the file's bytes are checked (check_image_bytes) before decoding.
+struct DecodedImage {
+  GrayImage image;  // empty unless check.ok()
+  ImageCheck check;
+};
+DecodedImage read_gray_image_checked(const std::filesystem::path& file, ExpectedImageSize expected = {});
+DecodedImage decode_gray_image(std::span<const std::uint8_t> bytes, std::string_view filename,
+                               ExpectedImageSize expected = {});
 
 }  // namespace licd::camera

@@ -60,11 +60,17 @@ enum class FrameVerdict { Udp, OtherProtocol, Malformed };
 // Exposed for tests and for the pcap readers of other tools.
 FrameVerdict parse_udp_frame(int link_type, std::span<const std::uint8_t> frame, UdpDatagram& out);
 
+struct ReaderOptions {
+  // Per camera (manifest().cameras order): images declaring another size are refused before
+  // decoding (stats().camera.wrong_size_images). Missing or 0: any size up to kMaxImageSide.
+  std::vector<camera::ExpectedImageSize> image_sizes;
+};
+
 class RecordingReader {
  public:
   // Throws ManifestError if recording.yaml is missing or malformed. Missing or unreadable
   // stream files are counted (stats().unreadable_files) and the other streams still replay.
-  explicit RecordingReader(const std::filesystem::path& dir);
+  explicit RecordingReader(const std::filesystem::path& dir, const ReaderOptions& options = {});
   ~RecordingReader();
   RecordingReader(const RecordingReader&) = delete;
   RecordingReader& operator=(const RecordingReader&) = delete;
@@ -74,6 +80,7 @@ class RecordingReader {
 
   const Manifest& manifest() const { return manifest_; }
   const ReaderStats& stats() const;
+
 
  private:
   struct Source;
