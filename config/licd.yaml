@@ -9,14 +9,16 @@ sensors:
     enabled: true
     device: /dev/xsens      # the udev rule systemd/60-licd-xsens.rules creates this link
     baud: 921600            # 9600..4000000
-    rate_hz: 400            # expected sample rate, 1..2000
+    rate_hz: 400            # expected sample rate, 1..2000; a delivered rate >10 % off is warned
+                            # (and its recovery noted); status imu.measured_rate_hz
     queue: {capacity: 4096, drop: newest}   # drop: newest | oldest (when the estimator lags)
   lidar:                    # Velodyne VLP-16 over UDP
     enabled: true
     bind_address: 0.0.0.0
     data_port: 2368
     position_port: 8308
-    source_address: ""      # when set, packets from any other address are rejected (counted)
+    source_address: ""      # accept only this sender; "": lock onto the first one. Others are
+                            # rejected, counted (status lidar.filtered) and logged once
     queue: {capacity: 16, drop: oldest}
   camera:
     enabled: false
@@ -59,6 +61,8 @@ outputs:
     - host: 127.0.0.1       # required
       port: 5600            # required, 1..65535
       format: binary        # binary | json
+      # auth_key: /etc/licd/pose.key   # HMAC-SHA256 trailer on each datagram (binary only): a
+      #                                # 0600 file, or credential:NAME for a systemd credential
     - host: 239.255.76.67   # multicast group
       port: 5601
       format: json

@@ -13,6 +13,7 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 # licd_outputs: pose encoders and the transports that send them. No threads of its own.
 add_library(licd_outputs STATIC
   src/pose_datagram.cpp
+  src/pose_auth.cpp
   src/pose_stream_checker.cpp
   src/udp_sender.cpp
   src/mavlink_odometry.cpp
@@ -22,7 +23,8 @@ add_library(licd_outputs STATIC
 )
 add_library(licd::outputs ALIAS licd_outputs)
 target_include_directories(licd_outputs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(licd_outputs PUBLIC licd::core Boost::boost Threads::Threads)
+find_package(OpenSSL REQUIRED)  # libssl-dev: HMAC-SHA256 of the pose datagrams (libcrypto)
+target_link_libraries(licd_outputs PUBLIC licd::core Boost::boost Threads::Threads PRIVATE OpenSSL::Crypto)
 licd_set_warnings(licd_outputs)
 
 # licd_daemon_support: configuration, queues, logging, systemd, status, real time.
@@ -64,12 +66,13 @@ install(FILES ${CMAKE_BINARY_DIR}/systemd/licd.service DESTINATION ${LICD_SYSTEM
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/60-licd-xsens.rules DESTINATION ${LICD_UDEV_RULES_DIR})
 install(FILES ${PROJECT_SOURCE_DIR}/config/licd.yaml DESTINATION ${LICD_CONFIG_DIR})
 install(FILES ${PROJECT_SOURCE_DIR}/config/licd.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/licd)
-install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_DIR}/docs/pose-protocol.md
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_DIR}/systemd/licd-can.conf
+              ${PROJECT_SOURCE_DIR}/docs/pose-protocol.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # licd: the daemon (app/: drivers' threads, estimator loop, modes; main.cpp parses arguments).
 add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/pose_thread.cpp
-                    app/drivers.cpp)
+                    app/drivers.cpp app/camera_damage.cpp)
 target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::pipeline licd::core licd::vlp16 licd::xsens
                                    licd::recording licd::driver_common licd::camera_io licd::vision licd::toolkit
                                    CLI11::CLI11 yaml-cpp)

@@ -23,3 +23,5 @@ licd_add_fuzzer(fuzz_sim_world SOURCES ${PROJECT_SOURCE_DIR}/tools/sim/fuzz/fuzz
 licd_add_fuzzer(fuzz_pose_datagram SOURCES fuzz_pose_datagram.cpp LIBS licd::outputs)
 licd_add_fuzzer(fuzz_recording SOURCES fuzz_recording.cpp LIBS licd::recording)
 licd_add_fuzzer(fuzz_lidar_frontend SOURCES ${PROJECT_SOURCE_DIR}/tests/lidar/fuzz/fuzz_lidar_frontend.cpp LIBS licd::core)
+licd_add_fuzzer(fuzz_image_check SOURCES fuzz_image_check.cpp LIBS licd::camera_io)
+licd_add_fuzzer(fuzz_pose_auth SOURCES fuzz_pose_auth.cpp LIBS licd::outputs)

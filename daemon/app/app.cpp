@@ -179,6 +179,7 @@ int run_daemon(const AppOptions& o) {
 
     if (!o.replay_dir.empty()) {
       replay = std::make_unique<ReplaySource>(config, ReplayOptions{o.replay_dir, o.speed, o.loops}, queues, health);
+      if (tracker) replay->set_camera_damage(&tracker->damage());
       replay->register_status(board);
       replay->start();
     } else {

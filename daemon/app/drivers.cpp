@@ -25,6 +25,9 @@ vlp16::UdpSourceConfig udp_options(const LidarConfig& c) {
   o.data_port = c.data_port;
   o.position_port = c.position_port;
   o.source_address = c.source_address;
+  o.on_source_event = [](bool warning, const std::string& message) {
+    log_line(warning ? LogPriority::kWarning : LogPriority::kNotice, message);
+  };
   return o;
 }
 
@@ -37,6 +40,26 @@ camera::V4l2CameraOptions v4l2_options(const CameraConfig& c) {
   return o;
 }
 
+// The IMU's delivered rate against rate_hz: a warning when it is off, a notice when it is back.
+void observe_imu_rate(RateMonitor& rate, const ImuSample& s) {
+  const RateMonitor::Change change = rate.observe(s.stamp.sensor_ns);
+  if (change == RateMonitor::Change::kNone) return;
+  log_line(change == RateMonitor::Change::kMismatch ? LogPriority::kWarning : LogPriority::kNotice,
+           rate.describe("imu", change));
+}
+
+void register_imu_rate_status(StatusBoard& board, const RateMonitor& rate) {
+  board.add_number("imu", "configured_rate_hz", [&rate] { return rate.configured_hz(); });
+  board.add_number("imu", "measured_rate_hz", [&rate] { return rate.measured_hz(); });
+  board.add_text("imu", "rate_mismatch", [&rate] { return std::string(rate.mismatch() ? "yes" : "no"); });
+}
+
+void register_lidar_time_status(StatusBoard& board, const pipeline::LidarTimeMonitor& monitor) {
+  board.add_number("lidar", "time_backwards", [&monitor] { return static_cast<double>(monitor.events()); });
+  board.add_number("lidar", "clock_steps_back", [&monitor] { return static_cast<double>(monitor.clock_steps()); });
+  board.add_text("lidar", "time_backwards_last", [&monitor] { return monitor.last_event(); });
+}
+
 // Sleeps up to ns in short slices; false when stopped meanwhile.
 bool sleep_unless_stopped(const std::stop_token& stop, std::int64_t ns) {
   for (std::int64_t left = ns; left > 0 && !stop.stop_requested(); left -= 50'000'000) {
@@ -47,12 +70,15 @@ bool sleep_unless_stopped(const std::stop_token& stop, std::int64_t ns) {
 
 }  // namespace
 
+void log_lidar_time(const std::string& message) { log_line(LogPriority::kWarning, message); }
+
 // --- live IMU ---------------------------------------------------------------------------------
 
 LiveImu::LiveImu(const DaemonConfig& config, SensorQueues& queues, SensorHealth& health,
                  recording::Recorder* recorder)
     : queues_(queues),
       health_(health.imu),
+      rate_(config.imu.rate_hz),
       source_(serial_options(config.imu),
               [this](std::int64_t sensor_ns, std::int64_t arrival_ns) { return clock_.observe(sensor_ns, arrival_ns); }) {
   if (recorder != nullptr) {
@@ -66,6 +92,7 @@ LiveImu::LiveImu(const DaemonConfig& config, SensorQueues& queues, SensorHealth&
     source_.run(stop, [this](const xsens::MtData2Packet&, const std::optional<ImuSample>& s) {
       if (!s) return;
       health_.seen(monotonic_now_ns());
+      observe_imu_rate(rate_, *s);
       queues_.push_imu(queues_.tag(*s, s->stamp.arrival_ns));  // wakes the pose thread first
     });
   });
@@ -80,6 +107,7 @@ void LiveImu::register_status(StatusBoard& board) {
   board.add_number("imu", "disconnects", [this] { return static_cast<double>(source_.stats().disconnects); });
   board.add_number("imu", "bytes", [this] { return static_cast<double>(source_.stats().bytes); });
   board.add_number("imu", "samples", [this] { return static_cast<double>(health_.count()); });
+  register_imu_rate_status(board, rate_);
 }
 
 // --- live LiDAR -------------------------------------------------------------------------------
@@ -89,10 +117,12 @@ LiveLidar::LiveLidar(const DaemonConfig& config, SensorQueues& queues, SensorHea
     : queues_(queues),
       health_(health.lidar),
       recorder_(recorder),
-      input_(config.lidar.data_port, config.lidar.position_port, [this](LidarSweep& sweep) {
-        queues_.lidar.push(queues_.tag(std::move(sweep)));
-        queues_.wake();
-      }) {
+      input_(config.lidar.data_port, config.lidar.position_port,
+             [this](LidarSweep& sweep) {
+               queues_.lidar.push(queues_.tag(std::move(sweep)));
+               queues_.wake();
+             },
+             &time_monitor_) {
   source_ = std::make_unique<vlp16::UdpSource>(udp_options(config.lidar),
                                                [this](const vlp16::Datagram& d) { on_datagram(d); });
   const ThreadRealtime rt = config.realtime.lidar;
@@ -121,6 +151,9 @@ void LiveLidar::on_datagram(const vlp16::Datagram& d) {
 void LiveLidar::register_status(StatusBoard& board) {
   board.add_number("lidar", "datagrams", [this] { return static_cast<double>(source_->stats().received); });
   board.add_number("lidar", "filtered", [this] { return static_cast<double>(source_->stats().filtered); });
+  board.add_text("lidar", "source", [this] { return source_->source(); });
+  board.add_number("lidar", "source_relocks", [this] { return static_cast<double>(source_->stats().relocks); });
+  register_lidar_time_status(board, time_monitor_);
   board.add_number("lidar", "data_packets", [this] { return static_cast<double>(health_.count()); });
 }
 
@@ -168,7 +201,7 @@ void LiveCamera::register_status(StatusBoard& board) {
 // --- camera front end -------------------------------------------------------------------------
 
 CameraThread::CameraThread(const DaemonConfig& config, const CameraIntrinsics& intrinsics, SensorQueues& queues)
-    : config_(config), queues_(queues), front_end_(intrinsics) {
+    : config_(config), queues_(queues), width_(intrinsics.width), height_(intrinsics.height), front_end_(intrinsics) {
   vision::set_vision_threads(1);  // the tracker stays on this thread's core (and deterministic)
   thread_ = std::jthread([this](std::stop_token stop) { run(stop); });
 }
@@ -189,7 +222,9 @@ void CameraThread::run(std::stop_token stop) {
     bool any = false;
     while (queues_.images.pop(image)) {
       any = true;
-      if (auto features = front_end_.track(image.value)) {
+      if (!frame_usable(image.value)) {
+        // dropped: counted by frame_usable
+      } else if (auto features = front_end_.track(image.value)) {
         queues_.features.push({std::move(*features), image.order, image.ingest_ns});
         queues_.wake();
       } else {
@@ -201,29 +236,67 @@ void CameraThread::run(std::stop_token stop) {
   }
 }
 
+// Frames the tracker must not see: no pixels, another size than the calibration's (the
+// tracker's geometry would be wrong), or not after the previous frame (a camera clock step).
+bool CameraThread::frame_usable(const CameraFrame& frame) {
+  const GrayImage& image = frame.image;
+  const std::string which = "frame " + std::to_string(frame.sequence) + " at " +
+                            std::to_string(static_cast<double>(frame.stamp.sensor_ns) * 1e-9) + " s";
+  if (image.empty()) {
+    damage_.count(FrameDamage::kZeroBytes, 1, which + ": no pixels");
+    return false;
+  }
+  if (width_ > 0 && (image.width != width_ || image.height != height_)) {
+    damage_.count(FrameDamage::kWrongSize, 1,
+                  which + ": " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                      ", the calibration is " + std::to_string(width_) + "x" + std::to_string(height_));
+    return false;
+  }
+  if (frame.stamp.sensor_ns <= last_stamp_ns_) {
+    damage_.count(FrameDamage::kOutOfOrder, 1,
+                  which + ": not after the previous frame (" +
+                      std::to_string(static_cast<double>(last_stamp_ns_) * 1e-9) + " s)");
+    return false;
+  }
+  last_stamp_ns_ = frame.stamp.sensor_ns;
+  return true;
+}
+
 void CameraThread::register_status(StatusBoard& board) {
   board.add_counter("camera", "frames_rejected_by_tracker", &frames_rejected_);
+  damage_.register_status(board);
 }
 
 // --- replay -----------------------------------------------------------------------------------
 
 ReplaySource::ReplaySource(const DaemonConfig& config, ReplayOptions options, SensorQueues& queues,
                            SensorHealth& health)
-    : config_(config), options_(std::move(options)), queues_(queues), health_(health) {
+    : config_(config), options_(std::move(options)), queues_(queues), health_(health),
+      imu_rate_(config.imu.rate_hz) {
   open_pass();
 }
 
 void ReplaySource::open_pass() {
-  reader_ = std::make_unique<recording::RecordingReader>(options_.dir);
+  recording::ReaderOptions reader_options;
+  if (config_.camera.enabled) {
+    // Images declaring another size than the calibration's are refused from their header.
+    const CameraIntrinsics intrinsics =
+        pipeline::recording_camera_intrinsics(recording::read_manifest(options_.dir), options_.dir);
+    reader_options.image_sizes.push_back({intrinsics.width, intrinsics.height});
+  }
+  reader_ = std::make_unique<recording::RecordingReader>(options_.dir, reader_options);
+  camera_reported_ = {};
   pipeline::MeasurementSinks sinks;
   sinks.imu = [this](const ImuSample& s) {
     health_.imu.seen(monotonic_now_ns());
+    observe_imu_rate(imu_rate_, s);
     wait_for_room(queues_.imu);
     wait_for_room(queues_.imu_poses);
     queues_.push_imu(queues_.tag(s));
   };
   if (config_.lidar.enabled) sinks.lidar = [this](LidarSweep& sweep) { push_waiting(queues_.lidar, std::move(sweep)); };
   if (config_.camera.enabled) sinks.camera = [this](const CameraFrame& frame) { on_image(frame); };
+  sinks.lidar_time = &lidar_time_;
   decoder_ = std::make_unique<pipeline::RecordingDecoder>(reader_->manifest(), std::move(sinks));
 }
 
@@ -260,13 +333,32 @@ void ReplaySource::run(std::stop_token stop) {
       last_arrival_ns = std::max(last_arrival_ns, ev->arrival_ns);
       pace(stop, ev->arrival_ns);
       events_.fetch_add(1, std::memory_order_relaxed);
-      if (ev->kind == recording::Event::LidarUdp && config_.lidar.enabled) health_.lidar.seen(monotonic_now_ns());
-      decoder_->push(*ev);
+      const bool advanced = decoder_->push(*ev);
+      if (ev->kind == recording::Event::CameraImage) report_camera_damage();
+      if (ev->kind == recording::Event::LidarUdp && config_.lidar.enabled && advanced) health_.lidar.seen(monotonic_now_ns());
     }
     if (!stop.stop_requested()) decoder_->finish();
+    report_camera_damage();
   }
   finished_.store(true, std::memory_order_release);
   queues_.wake();
+}
+
+// The reader skips damaged images (counting them): the new counts go to the camera's status.
+void ReplaySource::report_camera_damage() {
+  if (camera_damage_ == nullptr) return;
+  const camera::EurocReaderStats& now = reader_->stats().camera;
+  camera::EurocReaderStats& was = camera_reported_;
+  const std::string detail = now.last_damage.empty() ? options_.dir : now.last_damage;
+  camera_damage_->count(FrameDamage::kZeroBytes, now.zero_byte_images - was.zero_byte_images, detail);
+  camera_damage_->count(FrameDamage::kTruncated, now.truncated_images - was.truncated_images, detail);
+  camera_damage_->count(FrameDamage::kCorrupt, now.corrupt_images - was.corrupt_images, detail);
+  camera_damage_->count(FrameDamage::kWrongSize, now.wrong_size_images - was.wrong_size_images, detail);
+  camera_damage_->count(FrameDamage::kMissing, now.missing_images - was.missing_images,
+                        options_.dir + ": an image listed in data.csv is absent");
+  camera_damage_->count(FrameDamage::kOutOfOrder, now.out_of_order - was.out_of_order,
+                        options_.dir + ": data.csv rows out of time order (replayed sorted, duplicates dropped)");
+  was = now;
 }
 
 // Sleeps until the event's arrival time on the replay's clock (recording time / speed).
@@ -316,6 +408,8 @@ void ReplaySource::push_waiting(SensorQueue<Queued<T>>& q, T item) {
 
 void ReplaySource::register_status(StatusBoard& board) {
   board.add_counter("replay", "events", &events_);
+  if (config_.lidar.enabled) register_lidar_time_status(board, lidar_time_);
+  register_imu_rate_status(board, imu_rate_);
   board.add_text("replay", "finished", [this] { return std::string(finished() ? "yes" : "no"); });
 }
 

@@ -18,6 +18,8 @@
 #include <string>
 #include <thread>
 
+#include "camera_damage.hpp"
+#include "licd/daemon/rate_monitor.hpp"
 #include "licd/daemon/sensor_health.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd/drivers/common/clock_translator.hpp"
@@ -32,6 +34,9 @@
 
 namespace licd::daemon {
 
+// The journal line of a LiDAR whose time runs backwards (pipeline::LidarTimeMonitor).
+void log_lidar_time(const std::string& message);
+
 class LiveImu {
  public:
   LiveImu(const DaemonConfig& config, SensorQueues& queues, SensorHealth& health,
@@ -42,6 +47,7 @@ class LiveImu {
  private:
   SensorQueues& queues_;
   StreamHealth& health_;
+  RateMonitor rate_;
   ClockTranslator clock_;
   xsens::XsensSerialSource source_;
   std::jthread thread_;
@@ -62,6 +68,7 @@ class LiveLidar {
   SensorQueues& queues_;
   StreamHealth& health_;
   recording::Recorder* recorder_;
+  pipeline::LidarTimeMonitor time_monitor_{log_lidar_time};
   pipeline::LidarInput input_;
   std::unique_ptr<vlp16::UdpSource> source_;
   std::thread thread_;
@@ -88,12 +95,18 @@ class CameraThread {
   CameraThread(const DaemonConfig& config, const CameraIntrinsics& intrinsics, SensorQueues& queues);
   ~CameraThread();  // stops and joins
   void register_status(StatusBoard& board);
+  // Damaged frames, counted here (empty, wrong size, out of order) and by a replay's reader.
+  CameraDamage& damage() { return damage_; }
 
  private:
   void run(std::stop_token stop);
+  bool frame_usable(const CameraFrame& frame);
 
   const DaemonConfig& config_;
   SensorQueues& queues_;
+  const int width_, height_;  // the calibration's image size
+  std::int64_t last_stamp_ns_ = INT64_MIN;
+  CameraDamage damage_;
   pipeline::CameraFrontEnd front_end_;
   std::atomic<std::uint64_t> frames_rejected_{0};
   std::jthread thread_;
@@ -111,6 +124,8 @@ class ReplaySource {
   ReplaySource(const DaemonConfig& config, ReplayOptions options, SensorQueues& queues, SensorHealth& health);
   ~ReplaySource();
   void start();
+  // Where damaged images of the recording are counted (set before start(); none: not counted).
+  void set_camera_damage(CameraDamage* damage) { camera_damage_ = damage; }
   bool finished() const { return finished_.load(std::memory_order_acquire); }
   void register_status(StatusBoard& board);
   const recording::Manifest& manifest() const { return reader_->manifest(); }
@@ -120,6 +135,7 @@ class ReplaySource {
   void run(std::stop_token stop);
   void pace(std::stop_token& stop, std::int64_t arrival_ns);
   void on_image(const CameraFrame& frame);
+  void report_camera_damage();
   template <typename T>
   void wait_for_room(const SensorQueue<Queued<T>>& q);
   template <typename T>
@@ -132,6 +148,10 @@ class ReplaySource {
   std::unique_ptr<recording::RecordingReader> reader_;
   std::unique_ptr<pipeline::RecordingDecoder> decoder_;
   std::stop_token stop_;  // run()'s token (the decoder's sinks use it)
+  pipeline::LidarTimeMonitor lidar_time_{log_lidar_time};
+  RateMonitor imu_rate_;
+  CameraDamage* camera_damage_ = nullptr;
+  camera::EurocReaderStats camera_reported_;  // the reader's counts already reported
   std::int64_t first_arrival_ns_ = INT64_MIN, start_ns_ = 0;
   std::atomic<std::uint64_t> events_{0};
   std::atomic<bool> finished_{false};

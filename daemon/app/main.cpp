@@ -2,6 +2,8 @@
 //   licd --config FILE [--udp-out H:P] [--mavlink-out H:P] [--can-out IFACE] [--record DIR]
 //   licd --config FILE --replay DIR [--speed X | --fast] [--loop N]
 //   licd status [--socket PATH]
+#include <sys/stat.h>
+
 #include <CLI/CLI.hpp>
 
 #include "app.hpp"
@@ -33,5 +35,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (fast) o.speed = 0;
+  // Nothing licd creates is for others, whatever the caller's umask (a shell's 000 would make
+  // recordings world-writable); the writers set their modes explicitly as well.
+  ::umask(027);
   return licd::daemon::run_daemon(o);
 }

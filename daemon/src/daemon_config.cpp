@@ -100,6 +100,10 @@ void read_outputs(MapReader m, DaemonConfig& c) {
     u.format = o.choice("format", {"binary", "json"}, "binary") == "json" ? PoseFormat::kJson : PoseFormat::kBinary;
     u.multicast_ttl = static_cast<int>(o.integer("multicast_ttl", 0, 255, 1));
     u.multicast_interface = address(o, "multicast_interface", "");
+    u.auth_key = o.string("auth_key", "");
+    if (!u.auth_key.empty() && u.format == PoseFormat::kJson) {
+      o.error("auth_key", "authentication needs format: binary (JSON lines carry no trailer)");
+    }
     c.udp.push_back(u);
   });
   m.for_each("mavlink", [&](MapReader& o) {

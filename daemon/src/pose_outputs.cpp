@@ -6,6 +6,7 @@
 
 #include "licd/daemon/can_encoder.hpp"
 #include "licd/daemon/log.hpp"
+#include "licd/daemon/pose_auth.hpp"
 #include "licd/daemon/pose_datagram.hpp"
 #include "licd/daemon/realtime.hpp"
 #include "licd/daemon/socketcan_writer.hpp"
@@ -33,7 +34,19 @@ struct PoseOutputs::Udp {
   PoseFormat format;
   UdpSender sender;
   std::vector<std::uint8_t> buffer;
+  std::optional<PoseAuthKey> key;  // signs every datagram when set
 };
+
+namespace {
+// Throws std::runtime_error naming the output when the key cannot be loaded (or is refused).
+std::optional<PoseAuthKey> output_key(const UdpOutputConfig& u) {
+  if (u.auth_key.empty()) return std::nullopt;
+  std::string error;
+  auto key = load_pose_auth_key(u.auth_key, error);
+  if (!key) throw std::runtime_error("outputs.udp " + u.host + ":" + std::to_string(u.port) + ": " + error);
+  return key;
+}
+}  // namespace
 
 struct PoseOutputs::Mavlink {
   UdpSender sender;
@@ -57,7 +70,8 @@ struct PoseOutputs::Can {
 PoseOutputs::PoseOutputs(const DaemonConfig& config) {
   for (const UdpOutputConfig& u : config.udp) {
     udp_.push_back(std::unique_ptr<Udp>(
-        new Udp{u.format, UdpSender({destination(u.host, u.port, u.multicast_ttl, u.multicast_interface)}), {}}));
+        new Udp{u.format, UdpSender({destination(u.host, u.port, u.multicast_ttl, u.multicast_interface)}), {},
+                output_key(u)}));
   }
   for (const MavlinkOutputConfig& m : config.mavlink) {
     mavlink_.push_back(std::unique_ptr<Mavlink>(new Mavlink{UdpSender({destination(m.host, m.port, 1, "")}),
@@ -82,6 +96,7 @@ void PoseOutputs::publish(const PoseRecord& pose, std::int64_t now_ns) {
     } else {
       u->buffer.clear();
       encode_pose_datagram(pose, u->buffer);
+      if (u->key) append_pose_auth(u->buffer, *u->key);
       u->sender.send(u->buffer);
     }
   }

@@ -19,10 +19,31 @@ std::optional<std::uint32_t> json_pose_sequence(std::string_view line) {
   return seq;
 }
 
-CheckedPose PoseStreamChecker::feed(std::span<const std::uint8_t> datagram) {
+std::optional<std::span<const std::uint8_t>> PoseStreamChecker::authenticated(
+    std::span<const std::uint8_t> datagram, CheckedPose& pose) {
+  if (!key_) {
+    // No key: a signed datagram still reads (the trailer follows the `length` bytes).
+    if (datagram.size() > 8 + kPoseAuthTrailerSize && datagram.front() != '{') {
+      const std::size_t length = static_cast<std::size_t>(datagram[6]) | (static_cast<std::size_t>(datagram[7]) << 8);
+      if (datagram.size() == length + kPoseAuthTrailerSize) return datagram.first(length);
+    }
+    return datagram;
+  }
+  const PoseAuthResult auth = verify_pose_auth(datagram, *key_);
+  if (auth.verdict == PoseAuthVerdict::kAuthentic) return auth.datagram;
+  pose.error = std::string(to_string(auth.verdict));
+  ++(auth.verdict == PoseAuthVerdict::kUnauthenticated ? stats_.unauthenticated : stats_.forged);
+  return std::nullopt;
+}
+
+CheckedPose PoseStreamChecker::feed(std::span<const std::uint8_t> received) {
   ++stats_.received;
   CheckedPose pose;
-  if (!datagram.empty() && datagram.front() == '{') {
+  const auto signed_part = authenticated(received, pose);
+  const std::span<const std::uint8_t> datagram = signed_part.value_or(std::span<const std::uint8_t>{});
+  if (!signed_part) {
+    // rejected by the key: counted above
+  } else if (!datagram.empty() && datagram.front() == '{') {
     const std::string_view text(reinterpret_cast<const char*>(datagram.data()), datagram.size());
     if (const auto seq = json_pose_sequence(text)) {
       pose.format = CheckedPose::Format::kJson;

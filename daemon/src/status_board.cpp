@@ -16,6 +16,7 @@ namespace licd::daemon {
 namespace {
 
 constexpr std::size_t kMaxDatagram = 65536;
+constexpr mode_t kStatusSocketMode = 0660;  // the service and its group (operators' `licd status`)
 
 bool make_address(const std::string& path, sockaddr_un& addr, std::string& error) {
   std::memset(&addr, 0, sizeof addr);
@@ -100,20 +101,40 @@ std::string StatusBoard::to_json() const {
 std::unique_ptr<StatusServer> StatusServer::open(const std::string& path, std::function<std::string()> render,
                                                  std::string& error) {
   sockaddr_un addr;
+  error.clear();
   if (!make_address(path, addr, error)) return nullptr;
   const int fd = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
   if (fd < 0) {
     error = errno_text("status socket");
     return nullptr;
   }
-  struct stat st {};
-  if (::lstat(path.c_str(), &st) == 0 && S_ISSOCK(st.st_mode)) ::unlink(path.c_str());  // stale
-  if (::bind(fd, reinterpret_cast<const sockaddr*>(&addr), sizeof addr) != 0) {
-    error = errno_text("status socket " + path + ": bind");
+  // Bound under a temporary name, given its mode, then renamed into place: the socket never
+  // exists at `path` with the mode the caller's umask would give it (000: anyone could query).
+  const std::string temporary = path + ".new";
+  sockaddr_un temporary_addr;
+  if (!make_address(temporary, temporary_addr, error)) {
     ::close(fd);
     return nullptr;
   }
-  ::chmod(path.c_str(), 0660);
+  ::unlink(temporary.c_str());
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&temporary_addr), sizeof temporary_addr) != 0) {
+    error = errno_text("status socket " + temporary + ": bind");
+    ::close(fd);
+    return nullptr;
+  }
+  struct stat st {};
+  if (::chmod(temporary.c_str(), kStatusSocketMode) != 0) {
+    error = errno_text("status socket " + temporary + ": chmod");
+  } else if (::lstat(path.c_str(), &st) == 0 && !S_ISSOCK(st.st_mode)) {  // never replace another file
+    error = "status socket " + path + ": exists and is not a socket";
+  } else if (::rename(temporary.c_str(), path.c_str()) != 0) {
+    error = errno_text("status socket " + path + ": rename");
+  }
+  if (!error.empty()) {
+    ::unlink(temporary.c_str());
+    ::close(fd);
+    return nullptr;
+  }
   return std::unique_ptr<StatusServer>(new StatusServer(fd, path, std::move(render)));
 }
 

@@ -1,6 +1,7 @@
 // lic-subscribe: receives the licd pose stream (binary datagrams or JSON lines) on a UDP port,
 // optionally joining a multicast group, prints each pose as one JSON line and checks CRCs and
-// sequence gaps. Exit status: 0 ok, 1 invalid datagrams or (with --strict) lost poses,
+// sequence gaps; with --key, only HMAC-authenticated datagrams are valid (forged and
+// unauthenticated ones are counted and rejected). Exit status: 0 ok, 1 invalid datagrams or (with --strict) lost poses,
 // 2 fewer than --count poses before --timeout.
 #include <poll.h>
 
@@ -31,6 +32,7 @@ struct Options {
   std::uint64_t every = 1;  // print every Nth valid pose
   bool quiet = false;
   bool strict = false;
+  std::string key;  // file or credential:NAME; empty = no authentication required
 };
 
 udp::socket open_socket(asio::io_context& io, const Options& o) {
@@ -52,13 +54,18 @@ void print_pose(const licd::daemon::CheckedPose& pose, std::span<const std::uint
   std::fflush(stdout);
 }
 
-void print_summary(const licd::daemon::PoseStreamStats& s) {
+void print_summary(const licd::daemon::PoseStreamStats& s, bool authenticated) {
   std::fprintf(stderr,
                "lic-subscribe: received %llu valid %llu invalid %llu (crc %llu) lost %llu "
-               "out-of-order %llu\n",
+               "out-of-order %llu",
                static_cast<unsigned long long>(s.received), static_cast<unsigned long long>(s.valid),
                static_cast<unsigned long long>(s.invalid), static_cast<unsigned long long>(s.crc_errors),
                static_cast<unsigned long long>(s.lost), static_cast<unsigned long long>(s.out_of_order));
+  if (authenticated) {
+    std::fprintf(stderr, " unauthenticated %llu forged %llu", static_cast<unsigned long long>(s.unauthenticated),
+                 static_cast<unsigned long long>(s.forged));
+  }
+  std::fputc('\n', stderr);
 }
 
 }  // namespace
@@ -75,9 +82,20 @@ int main(int argc, char** argv) {
   app.add_option("--every", o.every, "print only every Nth valid pose (progress)")->check(CLI::PositiveNumber);
   app.add_flag("-q,--quiet", o.quiet, "print only the summary");
   app.add_flag("--strict", o.strict, "fail when sequence numbers were lost");
+  app.add_option("--key", o.key,
+                 "accept only datagrams HMAC-authenticated with this key (a 0600 file or credential:NAME)");
   CLI11_PARSE(app, argc, argv);
 
   licd::daemon::PoseStreamChecker checker;
+  if (!o.key.empty()) {
+    std::string error;
+    auto key = licd::daemon::load_pose_auth_key(o.key, error);
+    if (!key) {
+      std::fprintf(stderr, "lic-subscribe: %s\n", error.c_str());
+      return 1;
+    }
+    checker.require_key(std::move(*key));
+  }
   try {
     asio::io_context io;
     udp::socket socket = open_socket(io, o);
@@ -116,7 +134,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto& s = checker.stats();
-  print_summary(s);
+  print_summary(s, !o.key.empty());
   if (s.invalid > 0 || (o.strict && s.lost > 0)) return 1;
   if (o.count > 0 && s.valid < o.count) return 2;
   return 0;

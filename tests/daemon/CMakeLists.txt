@@ -1,10 +1,10 @@
 # tests/daemon: outputs, configuration and the daemon's support pieces.
 licd_add_test(test_daemon_outputs
-  SOURCES test_pose_datagram.cpp test_udp_sender.cpp test_mavlink_odometry.cpp test_can_encoder.cpp
+  SOURCES test_pose_datagram.cpp test_pose_auth.cpp test_udp_sender.cpp test_mavlink_odometry.cpp test_can_encoder.cpp
   LIBS licd::outputs)
 licd_add_test(test_daemon_support
   SOURCES test_daemon_config.cpp test_sensor_queue.cpp test_daemon_runtime.cpp test_pose_outputs.cpp
-          test_sensor_health.cpp
+          test_sensor_health.cpp test_rate_monitor.cpp
   LIBS licd::daemon_support licd::outputs)
 # Boost.Asio 1.74 trips g++ 12's -Wnull-dereference (see daemon/CMakeLists.txt).
 set_source_files_properties(test_udp_sender.cpp output_fixture.cpp test_pose_outputs.cpp
@@ -25,10 +25,12 @@ add_test(NAME daemon_mavlink_node_decoder
                  $<TARGET_FILE:licd_output_fixture>)
 set_tests_properties(daemon_mavlink_node_decoder PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 
-# lic-subscribe receives a loopback stream, checks CRCs and sequence gaps.
+# lic-subscribe receives a loopback stream, checks CRCs and sequence gaps, and with --key
+# rejects forged and unauthenticated datagrams.
 add_test(NAME daemon_lic_subscribe_loopback
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/lic_subscribe_loopback.sh
-                 $<TARGET_FILE:lic-subscribe> $<TARGET_FILE:licd_output_fixture>)
+                 $<TARGET_FILE:lic-subscribe> $<TARGET_FILE:licd_output_fixture>
+                 ${PROJECT_SOURCE_DIR}/fuzz/seeds/fuzz_pose_datagram/v1_datagram.bin)
 set_tests_properties(daemon_lic_subscribe_loopback PROPERTIES TIMEOUT 60)
 
 # CAN frames decoded by canmatrix (Debian python3-canmatrix) against config/licd.dbc.
@@ -37,14 +39,17 @@ add_test(NAME daemon_can_dbc_canmatrix
                  ${PROJECT_SOURCE_DIR}/config/licd.dbc $<TARGET_FILE:licd_output_fixture>)
 set_tests_properties(daemon_can_dbc_canmatrix PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 
-# systemd unit: `systemd-analyze verify` clean, `security --offline=yes` exposure <= 3.0, with and
-# without the real-time drop-in; the installed (prefix-rewritten) unit is checked as well.
+# systemd unit: `systemd-analyze verify` clean, `security --offline=yes` exposure <= 1.5 (2.0 with
+# the real-time drop-in, 1.7 with the CAN one), IPAddressDeny=any; the installed
+# (prefix-rewritten) unit is checked as well.
 add_test(NAME daemon_systemd_unit
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_systemd_unit.sh
-                 ${PROJECT_SOURCE_DIR}/systemd/licd.service ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf)
+                 ${PROJECT_SOURCE_DIR}/systemd/licd.service ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf
+                 ${PROJECT_SOURCE_DIR}/systemd/licd-can.conf)
 add_test(NAME daemon_systemd_unit_installed
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_systemd_unit.sh
-                 ${CMAKE_BINARY_DIR}/systemd/licd.service ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf)
+                 ${CMAKE_BINARY_DIR}/systemd/licd.service ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf
+                 ${PROJECT_SOURCE_DIR}/systemd/licd-can.conf)
 set_tests_properties(daemon_systemd_unit daemon_systemd_unit_installed PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 
 # cmake --install puts unit, udev rule, configuration and DBC in place (into a scratch prefix).
@@ -84,3 +89,7 @@ endif()
 
 # SocketCAN in a user-mode Linux guest: licd's CAN output on vcan0, decoded by canmatrix.
 add_subdirectory(can_vm)
+
+# LiDAR time running backwards: counted, described, not taken as liveness.
+licd_add_test(test_lidar_input SOURCES test_lidar_input.cpp LIBS licd::pipeline)
+target_include_directories(test_lidar_input PRIVATE ${PROJECT_SOURCE_DIR}/tests/vlp16)

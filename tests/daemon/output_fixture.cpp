@@ -2,14 +2,19 @@
 // (node-mavlink, canmatrix) and the lic-subscribe loopback test.
 //   licd_output_fixture mavlink            JSON lines: frame hex + the fields that were encoded
 //   licd_output_fixture can [fd]           JSON lines: CAN frames + the physical values encoded
-//   licd_output_fixture udp HOST PORT N [json]   sends N poses, 2 ms apart
+//   licd_output_fixture udp HOST PORT N [json | signed=KEYFILE | forged=KEYFILE]
+//                                          sends N poses, 2 ms apart (binary by default;
+//                                          signed: HMAC trailer; forged: signed, then altered)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "licd/daemon/mavlink_odometry.hpp"
+#include "licd/daemon/pose_auth.hpp"
 #include "licd/daemon/pose_datagram.hpp"
 #include "licd/daemon/udp_sender.hpp"
 #include "pose_fixtures.hpp"
@@ -122,18 +127,32 @@ int can(bool fd) {
 }
 #endif
 
-int udp(const std::string& host, int port, int count, bool json) {
+int udp(const std::string& host, int port, int count, const std::string& format) {
   UdpDestination d;
   d.host = host;
   d.port = static_cast<std::uint16_t>(port);
   UdpSender sender({d});
+  const bool json = format == "json";
+  const bool forged = format.rfind("forged=", 0) == 0;
+  std::optional<PoseAuthKey> key;
+  if (forged || format.rfind("signed=", 0) == 0) {
+    std::string error;
+    key = load_pose_auth_key(format.substr(format.find('=') + 1), error);
+    if (!key) {
+      std::fprintf(stderr, "%s\n", error.c_str());
+      return 2;
+    }
+  }
   for (int i = 0; i < count; ++i) {
     const PoseRecord r = test::sample_pose(static_cast<std::uint32_t>(100 + i));
     if (json) {
       const std::string line = encode_pose_json(r);
       sender.send({reinterpret_cast<const std::uint8_t*>(line.data()), line.size()});
     } else {
-      sender.send(encode_pose_datagram(r));
+      std::vector<std::uint8_t> bytes = encode_pose_datagram(r);
+      if (key) append_pose_auth(bytes, *key);
+      if (forged) bytes[40] ^= 0x01;  // the position changed after signing
+      sender.send(bytes);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
@@ -149,8 +168,9 @@ int main(int argc, char** argv) {
   if (mode == "can") return can(argc > 2 && std::string(argv[2]) == "fd");
 #endif
   if (mode == "udp" && argc >= 5) {
-    return udp(argv[2], std::stoi(argv[3]), std::stoi(argv[4]), argc > 5 && std::string(argv[5]) == "json");
+    return udp(argv[2], std::stoi(argv[3]), std::stoi(argv[4]), argc > 5 ? argv[5] : "binary");
   }
-  std::fprintf(stderr, "usage: licd_output_fixture mavlink | can [fd] | udp HOST PORT N [json]\n");
+  std::fprintf(stderr,
+               "usage: licd_output_fixture mavlink | can [fd] | udp HOST PORT N [json|signed=KEY|forged=KEY]\n");
   return 2;
 }

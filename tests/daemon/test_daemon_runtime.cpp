@@ -1,11 +1,14 @@
 #include <pthread.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <sys/un.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include "licd/daemon/log.hpp"
@@ -177,6 +180,33 @@ TEST(StatusServer, AnswersQueriesWithTheCurrentCounters) {
   server.reset();
   auto again = StatusServer::open(path, [] { return std::string("{}"); }, error);
   EXPECT_TRUE(again) << error;
+}
+
+// The socket gets mode 0660 whatever the umask, without ever existing at its path with the
+// umask's mode (bound under a temporary name, then renamed); a non-socket is never replaced.
+TEST(StatusServer, SocketModeIsExplicitUnderUmask000) {
+  const std::string path = temp_socket_path("modes");
+  const mode_t saved = ::umask(000);
+  std::string error;
+  auto server = StatusServer::open(path, [] { return std::string("{}"); }, error);
+  ::umask(saved);
+  ASSERT_TRUE(server) << error;
+  struct stat st {};
+  ASSERT_EQ(::lstat(path.c_str(), &st), 0);
+  EXPECT_TRUE(S_ISSOCK(st.st_mode));
+  EXPECT_EQ(st.st_mode & 07777, 0660u);
+  EXPECT_NE(::lstat((path + ".new").c_str(), &st), 0) << "temporary name left behind";
+  std::thread serving([&] { server->serve(5000); });
+  const auto answer = query_status(path, 5000, error);  // reachable under its final name
+  serving.join();
+  EXPECT_EQ(answer.value_or("none"), "{}") << error;
+  server.reset();
+  const std::string regular = temp_socket_path("regular");
+  { std::ofstream(regular) << "not a socket"; }
+  EXPECT_FALSE(StatusServer::open(regular, [] { return std::string(); }, error));
+  EXPECT_NE(error.find("not a socket"), std::string::npos) << error;
+  EXPECT_TRUE(std::filesystem::exists(regular));
+  std::filesystem::remove(regular);
 }
 
 TEST(StatusServer, ClientReportsAnAbsentDaemon) {

@@ -4,9 +4,12 @@
 #include <pcap/pcap.h>
 #include <time.h>
 
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <mutex>
+#include <string>
+#include <vector>
 #include <unistd.h>
 #include <thread>
 
@@ -247,6 +250,68 @@ TEST(Vlp16Sources, LiveUdpOnLoopback) {
   // stop() before run() makes run() return at once.
   source.stop();
   source.run();
+}
+
+// Without source_address the source locks onto the first sender: a second VLP-16 (or anyone)
+// on the same port is counted and logged once, never merged into the sweeps. After the locked
+// sender has been silent for relock_after_ns the next sender takes over.
+TEST(Vlp16Sources, LocksOntoTheFirstSenderAndCountsTheOthers) {
+  UdpSourceConfig config;
+  config.bind_address = "127.0.0.1";
+  config.data_port = 0;
+  config.position_port = 0;
+  config.relock_after_ns = 1'500'000'000;  // far above any scheduling stall between sends
+  std::vector<std::string> events;
+  std::mutex mutex;
+  config.on_source_event = [&](bool, const std::string& e) {
+    std::lock_guard lock(mutex);
+    events.push_back(e);
+  };
+  std::atomic<int> delivered{0};
+  UdpSource source(config, [&](const Datagram&) { ++delivered; });
+  EXPECT_EQ(source.source(), "");
+  std::thread runner([&] { source.run(); });
+
+  namespace asio = boost::asio;
+  asio::io_context io;
+  asio::ip::udp::socket first(io, asio::ip::udp::endpoint(asio::ip::make_address("127.0.0.2"), 0));
+  asio::ip::udp::socket second(io, asio::ip::udp::endpoint(asio::ip::make_address("127.0.0.3"), 0));
+  const asio::ip::udp::endpoint data_to(asio::ip::make_address("127.0.0.1"), source.data_port());
+  const auto packets = test::spin(6, 10.0);
+  auto wait_received = [&](std::uint64_t n) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    while (std::chrono::steady_clock::now() < deadline && source.stats().received < n) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  };
+  first.send_to(asio::buffer(test::encode(packets[0])), data_to);
+  wait_received(1);
+  second.send_to(asio::buffer(test::encode(packets[1])), data_to);
+  second.send_to(asio::buffer(test::encode(packets[2])), data_to);
+  first.send_to(asio::buffer(test::encode(packets[3])), data_to);
+  wait_received(4);
+  EXPECT_EQ(source.source(), "127.0.0.2");
+  EXPECT_EQ(source.stats().filtered, 2U);
+  EXPECT_EQ(delivered.load(), 2);
+  {
+    std::lock_guard lock(mutex);
+    ASSERT_EQ(events.size(), 2U);  // locked, then the foreign sender once
+    EXPECT_NE(events[0].find("accepting packets from 127.0.0.2"), std::string::npos) << events[0];
+    EXPECT_NE(events[1].find("ignoring packets from 127.0.0.3"), std::string::npos) << events[1];
+  }
+  // The locked sender falls silent (a re-addressed sensor): at least relock_after_ns later, the
+  // next sender is accepted, and that is logged.
+  std::this_thread::sleep_for(std::chrono::milliseconds(2000));
+  second.send_to(asio::buffer(test::encode(packets[4])), data_to);
+  wait_received(5);
+  source.stop();
+  runner.join();
+  EXPECT_EQ(source.source(), "127.0.0.3");
+  EXPECT_EQ(source.stats().relocks, 1U);
+  EXPECT_EQ(delivered.load(), 3);
+  std::lock_guard lock(mutex);
+  ASSERT_EQ(events.size(), 3U);
+  EXPECT_NE(events[2].find("now accepting 127.0.0.3"), std::string::npos) << events[2];
 }
 
 TEST(Vlp16Sources, BindFailureThrows) {

@@ -10,22 +10,23 @@ RecordingDecoder::RecordingDecoder(const recording::Manifest& manifest, Measurem
   if (sinks_.camera && manifest.cameras.empty()) throw std::runtime_error("the recording has no camera");
   if (sinks_.lidar) {
     if (!manifest.lidar) throw std::runtime_error("the recording has no lidar");
-    lidar_ = std::make_unique<LidarInput>(manifest.lidar->data_port, manifest.lidar->position_port, sinks_.lidar);
+    lidar_ = std::make_unique<LidarInput>(manifest.lidar->data_port, manifest.lidar->position_port,
+                                          sinks_.lidar, sinks_.lidar_time);
   }
 }
 
-void RecordingDecoder::push(const recording::Event& ev) {
+bool RecordingDecoder::push(const recording::Event& ev) {
   switch (ev.kind) {
     case recording::Event::ImuSerial:
       if (sinks_.imu) imu_.push(ev.bytes, ev.arrival_ns, sinks_.imu);
       break;
     case recording::Event::LidarUdp:
-      if (lidar_) lidar_->push(ev);
-      break;
+      return lidar_ ? lidar_->push(ev) : true;
     case recording::Event::CameraImage:
       if (sinks_.camera) sinks_.camera(ev.frame);
       break;
   }
+  return true;
 }
 
 void RecordingDecoder::finish() {

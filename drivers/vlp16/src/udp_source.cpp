@@ -8,8 +8,10 @@
 #include <cstring>
 #include <algorithm>
 #include <netinet/in.h>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 // Asio's scheduler trips GCC's -Wnull-dereference once inlined at -O3 (a false positive in
@@ -19,6 +21,8 @@
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/udp.hpp>
 #pragma GCC diagnostic pop
+
+#include <spdlog/spdlog.h>
 
 #include "licd/drivers/vlp16/source.hpp"
 
@@ -47,9 +51,14 @@ struct UdpSource::Impl {
   asio::io_context io;
   std::vector<std::unique_ptr<Port>> ports;
   std::optional<asio::ip::address> source_filter;
+  bool lock_on_first = false;          // no source_address configured
+  std::int64_t source_last_ns = 0;     // monotonic time of the accepted source's last datagram
+  bool warned_foreign = false;
+  mutable std::mutex source_text_mutex;  // source_text is read by stats readers
+  std::string source_text;
   int granted_rcvbuf = 0;
   std::atomic<bool> stop_requested{false};
-  std::atomic<std::uint64_t> received{0}, filtered{0}, truncated{0}, errors{0};
+  std::atomic<std::uint64_t> received{0}, filtered{0}, truncated{0}, errors{0}, relocks{0};
   std::array<std::uint8_t, 2048> buffer{};  // > both payload sizes: larger ones are truncated
 
   Impl(UdpSourceConfig c, DatagramHandler h) : config(std::move(c)), handler(std::move(h)) {
@@ -57,6 +66,9 @@ struct UdpSource::Impl {
       boost::system::error_code ec;
       source_filter = asio::ip::make_address(config.source_address, ec);
       if (ec) throw std::runtime_error("vlp16: bad source address " + config.source_address);
+      set_source_text(source_filter->to_string());
+    } else {
+      lock_on_first = true;
     }
     open(config.data_port);
     if (config.listen_position) open(config.position_port);
@@ -123,19 +135,69 @@ struct UdpSource::Impl {
         ++truncated;
         continue;
       }
-      if (source_filter && !from_source(from)) {
-        ++filtered;
-        continue;
-      }
+      if (!accept_sender(from)) continue;
       deliver(s, msg, static_cast<std::size_t>(n));
     }
   }
 
-  bool from_source(const sockaddr_storage& from) const {
-    if (from.ss_family == AF_INET && source_filter->is_v4()) {
+  static std::optional<asio::ip::address> sender_address(const sockaddr_storage& from) {
+    if (from.ss_family == AF_INET) {
       sockaddr_in in{};
       std::memcpy(&in, &from, sizeof in);
-      return asio::ip::address_v4(ntohl(in.sin_addr.s_addr)) == source_filter->to_v4();
+      return asio::ip::address_v4(ntohl(in.sin_addr.s_addr));
+    }
+    if (from.ss_family == AF_INET6) {
+      sockaddr_in6 in6{};
+      std::memcpy(&in6, &from, sizeof in6);
+      asio::ip::address_v6::bytes_type bytes;
+      std::memcpy(bytes.data(), in6.sin6_addr.s6_addr, bytes.size());
+      return asio::ip::address_v6(bytes);
+    }
+    return std::nullopt;
+  }
+
+  void set_source_text(std::string text) {
+    std::lock_guard lock(source_text_mutex);
+    source_text = std::move(text);
+  }
+
+  void report(const std::string& message, bool warning) const {
+    if (config.on_source_event) config.on_source_event(warning, message);
+    else if (warning) spdlog::warn("{}", message);
+    else spdlog::info("{}", message);
+  }
+
+  // One sensor per socket: packets of a second VLP-16 (or anyone else) on the same port would
+  // be merged into the sweeps. Only the configured or the first sender is accepted.
+  bool accept_sender(const sockaddr_storage& from) {
+    const auto sender = sender_address(from);
+    const std::int64_t now = now_ns(CLOCK_MONOTONIC);
+    if (sender && source_filter && *sender == *source_filter) {
+      source_last_ns = now;
+      return true;
+    }
+    const bool silent = source_filter && now - source_last_ns > config.relock_after_ns;
+    if (sender && lock_on_first && (!source_filter || silent)) {
+      if (source_filter) {
+        ++relocks;
+        report("vlp16: source " + source_filter->to_string() + " silent for " +
+                   std::to_string((now - source_last_ns) / 1'000'000) + " ms; now accepting " +
+                   sender->to_string(), true);
+      } else {
+        report("vlp16: accepting packets from " + sender->to_string() +
+                   " only (first sender; set sensors.lidar.source_address to choose)", false);
+      }
+      source_filter = *sender;
+      source_last_ns = now;
+      set_source_text(sender->to_string());
+      return true;
+    }
+    ++filtered;
+    if (!warned_foreign) {
+      warned_foreign = true;
+      report("vlp16: ignoring packets from " + (sender ? sender->to_string() : std::string("?")) +
+                 ": accepting only " + (source_filter ? source_filter->to_string() : std::string("?")) +
+                 " (counted as filtered; logged once)", true);
     }
     return false;
   }
@@ -195,8 +257,13 @@ std::uint16_t UdpSource::position_port() const {
 int UdpSource::receive_buffer_bytes() const { return impl_->granted_rcvbuf; }
 
 UdpSourceStats UdpSource::stats() const {
-  return {impl_->received.load(), impl_->filtered.load(), impl_->truncated.load(),
-          impl_->errors.load()};
+  return {impl_->received.load(), impl_->filtered.load(), impl_->relocks.load(),
+          impl_->truncated.load(), impl_->errors.load()};
+}
+
+std::string UdpSource::source() const {
+  std::lock_guard lock(impl_->source_text_mutex);
+  return impl_->source_text;
 }
 
 }  // namespace licd::vlp16

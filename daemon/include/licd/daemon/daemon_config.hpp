@@ -74,6 +74,9 @@ struct UdpOutputConfig {
   PoseFormat format = PoseFormat::kBinary;
   int multicast_ttl = 1;
   std::string multicast_interface;
+  // HMAC-SHA256 trailer on every datagram (binary only; docs/pose-protocol.md): a 0600 key
+  // file or credential:NAME ($CREDENTIALS_DIRECTORY/NAME). Empty: unauthenticated.
+  std::string auth_key;
 };
 
 struct MavlinkOutputConfig {

@@ -6,6 +6,7 @@
 #include <span>
 #include <string>
 
+#include "licd/daemon/pose_auth.hpp"
 #include "licd/daemon/pose_datagram.hpp"
 
 namespace licd::daemon {
@@ -17,6 +18,9 @@ struct PoseStreamStats {
   std::uint64_t crc_errors = 0; // subset of invalid: CRC mismatch
   std::uint64_t lost = 0;       // sequence numbers skipped
   std::uint64_t out_of_order = 0;  // older than the newest seen (duplicate or reordered)
+  // With a key (require_key): subsets of invalid.
+  std::uint64_t unauthenticated = 0;  // no authentication trailer (JSON lines included)
+  std::uint64_t forged = 0;           // a trailer whose HMAC does not match, or another key's
 };
 
 struct CheckedPose {
@@ -29,12 +33,19 @@ struct CheckedPose {
 
 class PoseStreamChecker {
  public:
-  CheckedPose feed(std::span<const std::uint8_t> datagram);
+  // From now on only datagrams authenticated with this key are valid (docs/pose-protocol.md).
+  // Without a key, a trailer is ignored and the datagram before it decoded.
+  void require_key(PoseAuthKey key) { key_ = std::move(key); }
+  CheckedPose feed(std::span<const std::uint8_t> received);
   const PoseStreamStats& stats() const { return stats_; }
 
  private:
   void track_sequence(CheckedPose& pose);
+  // The datagram's signed part, or nullopt (counted, pose.error set) when the key rejects it.
+  std::optional<std::span<const std::uint8_t>> authenticated(std::span<const std::uint8_t> datagram,
+                                                             CheckedPose& pose);
 
+  std::optional<PoseAuthKey> key_;
   PoseStreamStats stats_;
   std::optional<std::uint32_t> expected_;
 };

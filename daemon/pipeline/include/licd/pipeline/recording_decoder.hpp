@@ -20,13 +20,15 @@ struct MeasurementSinks {
   std::function<void(const ImuSample&)> imu;
   std::function<void(LidarSweep&)> lidar;
   std::function<void(const CameraFrame&)> camera;
+  LidarTimeMonitor* lidar_time = nullptr;  // optional: hears of LiDAR time running backwards
 };
 
 class RecordingDecoder {
  public:
   // Throws std::runtime_error when a sink is given for a stream the recording lacks.
   RecordingDecoder(const recording::Manifest& manifest, MeasurementSinks sinks);
-  void push(const recording::Event& ev);
+  // False when a LiDAR datagram did not advance its stream (LidarInput::push); true otherwise.
+  bool push(const recording::Event& ev);
   void finish();  // end of the recording: the sweep in progress
   const LidarInput* lidar() const { return lidar_.get(); }
 

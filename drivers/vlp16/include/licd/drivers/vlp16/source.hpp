@@ -53,13 +53,21 @@ struct UdpSourceConfig {
   std::uint16_t data_port = kDataPort;          // 0 = an ephemeral port (tests)
   bool listen_position = true;
   std::uint16_t position_port = kPositionPort;  // 0 = an ephemeral port (tests)
-  std::string source_address;                   // accept only this IPv4 sender; empty = any
+  // Accept only this IPv4 sender. Empty: lock onto the first sender (data or position
+  // packet) and count the others; after relock_after_ns of silence from it, the next sender
+  // takes over (a sensor that changed address), logged.
+  std::string source_address;
+  std::int64_t relock_after_ns = 2'000'000'000;
   int receive_buffer_bytes = 16 << 20;  // SO_RCVBUFFORCE, else SO_RCVBUF (capped by rmem_max)
+  // Called on the run() thread: the first datagram from a foreign sender and a relock
+  // (warning = true), the first lock (false). Empty: spdlog::warn / spdlog::info.
+  std::function<void(bool warning, const std::string&)> on_source_event;
 };
 
 struct UdpSourceStats {
   std::uint64_t received = 0;
-  std::uint64_t filtered = 0;   // from another sender than source_address
+  std::uint64_t filtered = 0;   // from another sender than the configured or locked source
+  std::uint64_t relocks = 0;    // the locked source changed (after its silence)
   std::uint64_t truncated = 0;  // larger than the receive buffer
   std::uint64_t errors = 0;     // recvmsg errors other than "would block"
 };
@@ -82,6 +90,9 @@ class UdpSource {
   std::uint16_t position_port() const;  // as bound (0 if not listening)
   int receive_buffer_bytes() const;     // as granted by the kernel
   UdpSourceStats stats() const;
+  // The sender accepted: the configured source_address, the locked one ("" before the first
+  // datagram), as text.
+  std::string source() const;
 
  private:
   struct Impl;
