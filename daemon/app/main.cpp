@@ -6,6 +6,8 @@
 //   licd status [--socket PATH]
 //   licd --version
 // Exit statuses: licd/daemon/exit_status.hpp.
+#include <sys/stat.h>
+
 #include <CLI/CLI.hpp>
 
 #include "app.hpp"
@@ -56,5 +58,8 @@ int main(int argc, char** argv) {
     return kExitUsage;
   }
   if (fast) o.speed = 0;
+  // Nothing licd creates is for others, whatever the caller's umask (a shell's 000 would make
+  // recordings world-writable); the writers set their modes explicitly as well.
+  ::umask(027);
   return run_daemon(o);
 }

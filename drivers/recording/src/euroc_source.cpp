@@ -56,6 +56,7 @@ void EurocSource::open_camera(const std::filesystem::path& dir) {
     const EurocCameraSensor sensor = parse_euroc_camera_yaml(read_text_file(file), file.string());
     stream.width = sensor.intrinsics.width;
     stream.height = sensor.intrinsics.height;
+    camera_->set_expected_size({stream.width, stream.height});  // refused from the PNG header
     stream.rate_hz = sensor.rate_hz;
     contents_.calibration.camera = sensor.intrinsics;
     T_BS_cam_ = sensor.T_BS;

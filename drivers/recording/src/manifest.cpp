@@ -1,5 +1,7 @@
 #include "licd/drivers/recording/manifest.hpp"
 
+#include "licd/drivers/common/file_modes.hpp"
+
 #include <array>
 #include <cerrno>
 #include <cstring>
@@ -249,6 +251,11 @@ void write_manifest(const std::filesystem::path& path, const Manifest& manifest)
   // Write then rename, so that a crash never leaves a half-written manifest.
   // A failed write removes its temporary: no 0-byte recording.yaml.tmp is left behind.
   const std::filesystem::path temporary = file.string() + ".tmp";
+  try {
+    create_file_with_mode(temporary);  // 0640 whatever the umask; rename keeps it
+  } catch (const std::exception& e) {
+    throw ManifestError(e.what());
+  }
   std::error_code ec;
   {
     std::ofstream out(temporary, std::ios::binary | std::ios::trunc);

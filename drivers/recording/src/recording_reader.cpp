@@ -163,6 +163,7 @@ RecordingReader::RecordingReader(const std::filesystem::path& dir)
     source->name = manifest_.cameras[i].name;
     try {
       source->camera = std::make_unique<camera::EurocReader>(dir_ / source->name, static_cast<int>(i));
+      source->camera->set_expected_size({manifest_.cameras[i].width, manifest_.cameras[i].height});
     } catch (const std::exception& e) {
       ++stats_.unreadable_files;
       stats_.errors.push_back(e.what());
@@ -331,6 +332,10 @@ const ReaderStats& RecordingReader::stats() const {
     stats_.camera.out_of_order += c.out_of_order;
     stats_.camera.missing_images += c.missing_images;
     stats_.camera.corrupt_images += c.corrupt_images;
+    stats_.camera.zero_byte_images += c.zero_byte_images;
+    stats_.camera.truncated_images += c.truncated_images;
+    stats_.camera.wrong_size_images += c.wrong_size_images;
+    if (!c.last_damage.empty()) stats_.camera.last_damage = source->name + "/" + c.last_damage;
   }
   return stats_;
 }

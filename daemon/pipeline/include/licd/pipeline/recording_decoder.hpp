@@ -19,13 +19,16 @@ struct MeasurementSinks {
   std::function<void(const ImuSample&)> imu;
   std::function<void(LidarSweep&)> lidar;
   std::function<void(const CameraFrame&)> camera;
+  LidarTimeMonitor* lidar_time = nullptr;  // optional: hears of LiDAR time running backwards
 };
 
 class RecordingDecoder {
  public:
   // Throws std::runtime_error when a sink is given for a stream the source lacks.
   RecordingDecoder(const recording::SourceContents& contents, MeasurementSinks sinks);
-  void push(recording::Event& ev);  // decoded sweeps are moved to the sink
+  // Decoded sweeps are moved to the sink. False when a LiDAR datagram did not advance its
+  // stream (LidarInput::push: older than the newest, a clock step back); true otherwise.
+  bool push(recording::Event& ev);
   void finish();  // end of the recording: the sweep in progress
   const LidarInput* lidar() const { return lidar_.get(); }
 

@@ -38,6 +38,8 @@ class RecordingReader final : public ReplaySource {
  public:
   // Throws ManifestError if recording.yaml is missing or malformed. Missing or unreadable
   // stream files are counted (stats().unreadable_files) and the other streams still replay.
+  // Images declaring another size than the manifest's camera (width, height) are refused from
+  // their header, before decoding (stats().camera.wrong_size_images).
   explicit RecordingReader(const std::filesystem::path& dir);
   ~RecordingReader() override;
   RecordingReader(const RecordingReader&) = delete;
