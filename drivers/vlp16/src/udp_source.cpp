@@ -166,7 +166,7 @@ struct UdpSource::Impl {
   // be merged into the sweeps. Only the configured or the first sender is accepted.
   bool accept_sender(const sockaddr_storage& from) {
     const auto sender = sender_address(from);
-    const std::int64_t now = now_ns(CLOCK_MONOTONIC);
+    const std::int64_t now = host_monotonic_ns();
     if (sender && source_filter && *sender == *source_filter) {
       source_last_ns = now;
       return true;
