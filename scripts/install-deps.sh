@@ -13,6 +13,8 @@ packages=(
   libcli11-dev libspdlog-dev libsystemd-dev
   socat tcpdump python3 python3-matplotlib
   python3-canmatrix nodejs
+  libbz2-dev liblz4-dev libzstd-dev libsqlite3-dev      # ROS bag readers (drivers/bag)
+  python3-rosbag python3-roslz4 python3-sensor-msgs python3-pil  # ROS 1 bags written in tests/bags
   user-mode-linux can-utils kmod iproute2   # SocketCAN test in a UML guest (tests/daemon/can_vm)
 )
 
@@ -36,4 +38,11 @@ if [[ -z ${LICD_NO_NPM:-} && ! -d $js_dir/node_modules/node-mavlink ]]; then  # 
   command -v npm >/dev/null || DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq npm || true
   (cd "$js_dir" && npm ci --no-audit --no-fund --loglevel=error) ||
     echo "install-deps: npm ci in tests/daemon/js failed; the MAVLink decoder test will skip"
+fi
+# npm packages of the bag tests (@mcap/core, @foxglove/rosmsg2-serialization: reference MCAP/CDR writers).
+bags_js_dir="$(dirname "$0")/../tests/bags/js"
+if [[ -z ${LICD_NO_NPM:-} && ! -d $bags_js_dir/node_modules/@mcap/core ]]; then
+  command -v npm >/dev/null || DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq npm || true
+  (cd "$bags_js_dir" && npm ci --no-audit --no-fund --loglevel=error) ||
+    echo "install-deps: npm ci in tests/bags/js failed; the MCAP writer tests will skip"
 fi

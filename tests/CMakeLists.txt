@@ -19,6 +19,6 @@ function(licd_add_test name)
 endfunction()
 
 foreach(area core estimator lidar vision vlp16 xsens camera recording sim eval tools daemon
-             observability replay)
+             observability replay bags)
   add_subdirectory(${area})
 endforeach()

@@ -1,13 +1,15 @@
-# licd_recording: recording directories (manifest, pcap streams, EuRoC images) and replay.
+# licd_recording: recording directories (manifest, pcap streams, EuRoC images) and replay;
+# ROS bags as replay sources (bag_source.hpp, containers in licd_bag).
 find_package(Threads REQUIRED)
 add_library(licd_recording STATIC
   src/manifest.cpp
   src/pcap_writers.cpp
   src/recording_reader.cpp
   src/recorder.cpp
+  src/bag_source.cpp
 )
 add_library(licd::recording ALIAS licd_recording)
 target_include_directories(licd_recording PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(licd_recording PUBLIC licd::core licd::driver_common licd::camera_io yaml-cpp
+target_link_libraries(licd_recording PUBLIC licd::core licd::driver_common licd::camera_io licd::bag yaml-cpp
                                      PRIVATE PkgConfig::PCAP Threads::Threads)
 licd_set_warnings(licd_recording)

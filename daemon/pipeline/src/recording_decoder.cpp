@@ -25,6 +25,15 @@ void RecordingDecoder::push(const recording::Event& ev) {
     case recording::Event::CameraImage:
       if (sinks_.camera) sinks_.camera(ev.frame);
       break;
+    case recording::Event::ImuDecoded:
+      if (sinks_.imu) sinks_.imu(ev.imu);
+      break;
+    case recording::Event::LidarSweepDecoded:
+      if (sinks_.lidar) {
+        LidarSweep sweep = ev.sweep;
+        sinks_.lidar(sweep);
+      }
+      break;
   }
 }
 

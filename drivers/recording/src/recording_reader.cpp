@@ -235,6 +235,7 @@ std::optional<Event> RecordingReader::next() {
     case Event::LidarUdp: ++stats_.lidar_records; break;
     case Event::ImuSerial: ++stats_.imu_records; break;
     case Event::CameraImage: ++stats_.camera_frames; break;
+    case Event::ImuDecoded: case Event::LidarSweepDecoded: break;  // not in recording directories
   }
   refill(*earliest);
   return event;

@@ -17,7 +17,9 @@
 namespace licd::recording {
 
 struct Event {
-  enum Kind : std::uint8_t { LidarUdp, ImuSerial, CameraImage };
+  // LidarUdp, ImuSerial: raw bytes for the decoders. ImuDecoded, LidarSweepDecoded: sources
+  // that carry decoded measurements (datasets, ROS bags), stamps already set.
+  enum Kind : std::uint8_t { LidarUdp, ImuSerial, CameraImage, ImuDecoded, LidarSweepDecoded };
   Kind kind = LidarUdp;
   std::int64_t arrival_ns = 0;       // host CLOCK_MONOTONIC, as when recorded
   Endpoint src;                      // LidarUdp: datagram source
@@ -25,6 +27,8 @@ struct Event {
   std::uint16_t dst_port = 0;        // LidarUdp: dst.port (2368 data, 8308 position)
   std::vector<std::uint8_t> bytes;   // LidarUdp: UDP payload; ImuSerial: the serial chunk
   CameraFrame frame;                 // CameraImage: stamps all equal the EuRoC timestamp
+  ImuSample imu;                     // ImuDecoded
+  LidarSweep sweep;                  // LidarSweepDecoded
 };
 
 struct ReaderStats {

@@ -1,0 +1,83 @@
+#pragma once
+// A ROS bag (ROS 1 .bag, MCAP, rosbag2 folder or .db3) as a replay source: one topic per
+// sensor kind, its messages converted into recording events in the bag's order:
+//   sensor_msgs/Imu              -> ImuDecoded
+//   sensor_msgs/Image, CompressedImage -> CameraImage
+//   velodyne_msgs/VelodyneScan   -> one LidarUdp event per 1206-byte packet (dst_port 2368,
+//                                   arrival_ns = the packet's stamp), for the VLP-16 decoder
+//   sensor_msgs/PointCloud2      -> LidarSweepDecoded
+// Header stamps are the sensor times (sensor_ns = host_ns); arrival_ns is the bag's receive
+// time. Undecodable messages are counted and described (file, topic, offset) and skipped.
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "licd/drivers/bag/bag_reader.hpp"
+#include "licd/drivers/bag/ros_messages.hpp"
+#include "licd/drivers/recording/recording_reader.hpp"
+
+namespace licd::recording {
+
+// --topics imu=/imu/data,camera=/cam0/image_raw,lidar=/velodyne_packets (any subset; a kind
+// not named takes the bag's only topic of that kind, "none" takes no topic).
+struct TopicChoice {
+  std::string imu, camera, lidar;
+};
+// Throws std::invalid_argument naming the bad item.
+TopicChoice parse_topic_choice(std::string_view spec);
+
+struct BagSourceStats {
+  std::uint64_t imu_samples = 0;
+  std::uint64_t camera_frames = 0;
+  std::uint64_t lidar_packets = 0;       // VelodyneScan packets
+  std::uint64_t lidar_sweeps = 0;        // PointCloud2 sweeps
+  std::uint64_t undecodable_messages = 0;
+  std::uint64_t topic_errors = 0;        // named topic absent, of the wrong type or encoding,
+                                         // or several candidates and none named
+  std::uint64_t other_messages = 0;      // on topics not chosen
+  std::vector<std::string> errors;       // first 100 lines, the container's included
+};
+
+class BagSource {
+ public:
+  // Throws std::runtime_error when the path is no bag at all; topic problems are counted and
+  // leave that sensor kind without a topic.
+  BagSource(const std::filesystem::path& path, const TopicChoice& choice);
+  ~BagSource();
+
+  std::optional<Event> next();
+
+  // The topic chosen for a kind ("" if none) and its message type.
+  const std::string& topic(bag::SensorKind kind) const;
+  bag::MessageType type(bag::SensorKind kind) const;
+  bool has(bag::SensorKind kind) const { return !topic(kind).empty(); }
+  const std::vector<bag::BagTopic>& topics() const { return reader_->topics(); }
+  const BagSourceStats& stats() const;
+  const bag::BagReadStats& container_stats() const { return reader_->stats(); }
+
+ private:
+  struct Selected {
+    std::string topic;
+    bag::MessageType type = bag::MessageType::Unknown;
+    std::size_t index = SIZE_MAX;
+  };
+  void select(bag::SensorKind kind, const std::string& named);
+  void topic_error(std::string line);
+  bool convert(const bag::BagMessage& message, const Selected& selected);
+
+  std::string path_;
+  std::unique_ptr<bag::BagReader> reader_;
+  std::array<Selected, 4> selected_;  // by SensorKind
+  std::deque<Event> queued_;
+  std::uint32_t camera_sequence_ = 0;
+  mutable BagSourceStats stats_;
+  std::vector<std::string> own_errors_;
+};
+
+}  // namespace licd::recording

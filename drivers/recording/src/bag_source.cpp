@@ -1,0 +1,180 @@
+#include "licd/drivers/recording/bag_source.hpp"
+
+#include <stdexcept>
+
+namespace licd::recording {
+namespace {
+
+constexpr std::size_t kMaxErrorLines = 100;
+constexpr std::uint16_t kVelodyneDataPort = 2368;
+
+using bag::MessageType;
+using bag::SensorKind;
+
+const char* expected_types(SensorKind kind) {
+  switch (kind) {
+    case SensorKind::Imu: return "sensor_msgs/Imu";
+    case SensorKind::Camera: return "sensor_msgs/Image or sensor_msgs/CompressedImage";
+    default: return "velodyne_msgs/VelodyneScan or sensor_msgs/PointCloud2";
+  }
+}
+
+}  // namespace
+
+TopicChoice parse_topic_choice(std::string_view spec) {
+  TopicChoice choice;
+  while (!spec.empty()) {
+    const auto comma = spec.find(',');
+    const std::string_view item = spec.substr(0, comma);
+    spec = comma == std::string_view::npos ? std::string_view() : spec.substr(comma + 1);
+    if (item.empty()) continue;
+    const auto eq = item.find('=');
+    const std::string_view kind = item.substr(0, eq);
+    const std::string topic(eq == std::string_view::npos ? std::string_view() : item.substr(eq + 1));
+    if (topic.empty()) throw std::invalid_argument("--topics: '" + std::string(item) + "' is not KIND=TOPIC");
+    if (kind == "imu") choice.imu = topic;
+    else if (kind == "camera") choice.camera = topic;
+    else if (kind == "lidar") choice.lidar = topic;
+    else throw std::invalid_argument("--topics: unknown kind '" + std::string(kind) + "' (imu, camera, lidar)");
+  }
+  return choice;
+}
+
+BagSource::BagSource(const std::filesystem::path& path, const TopicChoice& choice)
+    : path_(path.string()), reader_(bag::open_bag(path)) {
+  select(SensorKind::Imu, choice.imu);
+  select(SensorKind::Camera, choice.camera);
+  select(SensorKind::Lidar, choice.lidar);
+}
+
+BagSource::~BagSource() = default;
+
+void BagSource::topic_error(std::string line) {
+  ++stats_.topic_errors;
+  if (own_errors_.size() < kMaxErrorLines) own_errors_.push_back(std::move(line));
+}
+
+// A named topic must exist with a type of the kind and a decodable encoding; unnamed, the
+// only topic of the kind is taken.
+void BagSource::select(SensorKind kind, const std::string& named) {
+  if (named == "none") return;
+  const auto& topics = reader_->topics();
+  const std::string kind_name = bag::sensor_kind_name(kind);
+  std::vector<std::size_t> candidates;
+  for (std::size_t i = 0; i < topics.size(); ++i) {
+    if (named.empty() ? bag::sensor_kind(bag::message_type(topics[i].type)) == kind : topics[i].name == named) {
+      candidates.push_back(i);
+    }
+  }
+  if (candidates.empty()) {
+    if (!named.empty()) topic_error(path_ + ": no topic " + named + " (named for " + kind_name + ")");
+    return;
+  }
+  if (candidates.size() > 1) {
+    std::string names;
+    for (const auto i : candidates) names += (names.empty() ? "" : ", ") + topics[i].name;
+    topic_error(path_ + ": several " + kind_name + " topics (" + names + "); choose one with --topics " + kind_name +
+                "=TOPIC");
+    return;
+  }
+  const auto& topic = topics[candidates.front()];
+  const MessageType type = bag::message_type(topic.type);
+  if (bag::sensor_kind(type) != kind) {
+    topic_error(path_ + ": topic " + topic.name + " is " + (topic.type.empty() ? "of no type" : topic.type) +
+                ", not " + expected_types(kind) + " (named for " + kind_name + ")");
+    return;
+  }
+  if (!topic.encoding) {
+    topic_error(path_ + ": topic " + topic.name + " has the unknown message encoding '" + topic.encoding_name + "'");
+    return;
+  }
+  auto& selected = selected_[static_cast<std::size_t>(kind)];
+  selected.topic = topic.name;
+  selected.type = type;
+  selected.index = candidates.front();
+}
+
+const std::string& BagSource::topic(SensorKind kind) const { return selected_[static_cast<std::size_t>(kind)].topic; }
+MessageType BagSource::type(SensorKind kind) const { return selected_[static_cast<std::size_t>(kind)].type; }
+
+bool BagSource::convert(const bag::BagMessage& message, const Selected& selected) {
+  const auto& topic = reader_->topics()[message.topic];
+  bag::RosCursor in(*topic.encoding, message.data);
+  Event event;
+  event.arrival_ns = message.log_time_ns;
+  switch (selected.type) {
+    case MessageType::Imu:
+      event.kind = Event::ImuDecoded;
+      event.imu = bag::decode_imu(in);
+      event.imu.stamp.arrival_ns = message.log_time_ns;
+      ++stats_.imu_samples;
+      break;
+    case MessageType::Image:
+    case MessageType::CompressedImage:
+      event.kind = Event::CameraImage;
+      event.frame = selected.type == MessageType::Image ? bag::decode_image(in) : bag::decode_compressed_image(in);
+      event.frame.stamp.arrival_ns = message.log_time_ns;
+      event.frame.sequence = camera_sequence_++;
+      ++stats_.camera_frames;
+      break;
+    case MessageType::PointCloud2:
+      event.kind = Event::LidarSweepDecoded;
+      event.sweep = bag::decode_point_cloud2(in);
+      event.sweep.stamp.arrival_ns = message.log_time_ns;
+      ++stats_.lidar_sweeps;
+      break;
+    case MessageType::VelodyneScan:
+      for (const auto& packet : bag::decode_velodyne_scan(in)) {
+        Event udp;
+        udp.kind = Event::LidarUdp;
+        udp.arrival_ns = packet.stamp_ns;
+        udp.dst_port = kVelodyneDataPort;
+        udp.dst.port = kVelodyneDataPort;
+        udp.bytes.assign(packet.data.begin(), packet.data.end());
+        queued_.push_back(std::move(udp));
+        ++stats_.lidar_packets;
+      }
+      return !queued_.empty();
+    default:
+      return false;
+  }
+  queued_.push_back(std::move(event));
+  return true;
+}
+
+std::optional<Event> BagSource::next() {
+  bag::BagMessage message;
+  while (queued_.empty() && reader_->next(message)) {
+    const Selected* selected = nullptr;
+    for (const auto& s : selected_) {
+      if (s.index == message.topic) selected = &s;
+    }
+    if (selected == nullptr) {
+      ++stats_.other_messages;
+      continue;
+    }
+    try {
+      convert(message, *selected);
+    } catch (const bag::DecodeError& e) {
+      ++stats_.undecodable_messages;
+      if (own_errors_.size() < kMaxErrorLines) {
+        own_errors_.push_back(std::string(message.file) + " at offset " + std::to_string(message.offset) + ", topic " +
+                              selected->topic + ": " + e.what());
+      }
+    }
+  }
+  if (queued_.empty()) return std::nullopt;
+  Event event = std::move(queued_.front());
+  queued_.pop_front();
+  return event;
+}
+
+const BagSourceStats& BagSource::stats() const {
+  stats_.errors = reader_->stats().errors;
+  for (const auto& line : own_errors_) {
+    if (stats_.errors.size() < kMaxErrorLines) stats_.errors.push_back(line);
+  }
+  return stats_;
+}
+
+}  // namespace licd::recording

@@ -1,0 +1,4 @@
+# tests/bags: ROS 1 bags (python3-rosbag), MCAP (npm @mcap/core) and rosbag2 files written by
+# the reference implementations in the test, read by licd_bag / BagSource.
+licd_add_test(test_bag_ros1 SOURCES test_ros1_bag.cpp LIBS licd::recording licd::bag licd::vlp16 yaml-cpp)
+target_include_directories(test_bag_ros1 PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
