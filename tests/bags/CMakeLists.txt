@@ -2,3 +2,5 @@
 # the reference implementations in the test, read by licd_bag / BagSource.
 licd_add_test(test_bag_ros1 SOURCES test_ros1_bag.cpp LIBS licd::recording licd::bag licd::vlp16 yaml-cpp)
 target_include_directories(test_bag_ros1 PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
+licd_add_test(test_bag_mcap SOURCES test_mcap.cpp LIBS licd::recording licd::bag yaml-cpp)
+target_include_directories(test_bag_mcap PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
