@@ -4,3 +4,5 @@ licd_add_test(test_bag_ros1 SOURCES test_ros1_bag.cpp LIBS licd::recording licd:
 target_include_directories(test_bag_ros1 PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
 licd_add_test(test_bag_mcap SOURCES test_mcap.cpp LIBS licd::recording licd::bag yaml-cpp)
 target_include_directories(test_bag_mcap PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
+licd_add_test(test_bag_rosbag2 SOURCES test_rosbag2.cpp LIBS licd::recording licd::bag yaml-cpp)
+target_include_directories(test_bag_rosbag2 PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)

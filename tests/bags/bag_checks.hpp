@@ -138,4 +138,19 @@ inline void check_clouds(const std::vector<Event>& events, const YAML::Node& clo
   }
 }
 
+// Everything js/write_mcap.js writes, read back from `bag` (MCAP or a rosbag2 folder).
+inline void check_js_content(const std::filesystem::path& bag, const YAML::Node& content) {
+  const auto topic = [&](const char* name) { return content["topics"][name]; };
+  check_imu(events_of(bag, topics("imu=/imu/data")), topic("/imu/data"));
+  check_imu(events_of(bag, topics("imu=/imu/data_be")), topic("/imu/data_be"));
+  check_gray_images(events_of(bag, topics("camera=/cam0/image_raw")), topic("/cam0/image_raw"), 0);
+  check_gray_images(events_of(bag, topics("camera=/cam0/image_mono16")), topic("/cam0/image_mono16"), 0);
+  check_gray_images(events_of(bag, topics("camera=/cam0/image_raw/compressed_png")),
+                    topic("/cam0/image_raw/compressed_png"), 0);
+  check_color_images(events_of(bag, topics("camera=/cam0/image_rgb8")), topic("/cam0/image_rgb8"), false);
+  check_velodyne(events_of(bag, topics("lidar=/velodyne_packets")), topic("/velodyne_packets"));
+  check_clouds(events_of(bag, topics("lidar=/os_cloud_node/points")), topic("/os_cloud_node/points"), "t");
+  check_clouds(events_of(bag, topics("lidar=/hesai/pandar")), topic("/hesai/pandar"), "timestamp");
+}
+
 }  // namespace bag_test

@@ -40,19 +40,6 @@ struct McapFile {
 
 constexpr const char* kSkip = "node or tests/bags/js/node_modules missing (scripts/install-deps.sh installs them)";
 
-void check_everything(const McapFile& m) {
-  check_imu(events_of(m.file, topics("imu=/imu/data")), m.topic("/imu/data"));
-  check_imu(events_of(m.file, topics("imu=/imu/data_be")), m.topic("/imu/data_be"));
-  check_gray_images(events_of(m.file, topics("camera=/cam0/image_raw")), m.topic("/cam0/image_raw"), 0);
-  check_gray_images(events_of(m.file, topics("camera=/cam0/image_mono16")), m.topic("/cam0/image_mono16"), 0);
-  check_gray_images(events_of(m.file, topics("camera=/cam0/image_raw/compressed_png")),
-                    m.topic("/cam0/image_raw/compressed_png"), 0);
-  check_color_images(events_of(m.file, topics("camera=/cam0/image_rgb8")), m.topic("/cam0/image_rgb8"), false);
-  check_velodyne(events_of(m.file, topics("lidar=/velodyne_packets")), m.topic("/velodyne_packets"));
-  check_clouds(events_of(m.file, topics("lidar=/os_cloud_node/points")), m.topic("/os_cloud_node/points"), "t");
-  check_clouds(events_of(m.file, topics("lidar=/hesai/pandar")), m.topic("/hesai/pandar"), "timestamp");
-}
-
 class McapVariant : public ::testing::TestWithParam<std::pair<const char*, const char*>> {};
 
 TEST_P(McapVariant, EveryMessageTypeConverts) {
@@ -67,7 +54,7 @@ TEST_P(McapVariant, EveryMessageTypeConverts) {
   EXPECT_EQ(reader->stats().damaged_records, 0u);
   EXPECT_EQ(reader->stats().out_of_order, 0u);
   for (const auto& e : reader->stats().errors) ADD_FAILURE() << e;
-  check_everything(m);
+  check_js_content(m.file, m.content);
 }
 
 INSTANTIATE_TEST_SUITE_P(Writers, McapVariant,

@@ -2,7 +2,7 @@
 // Writes an MCAP file with the reference implementation (@mcap/core) and CDR messages from
 // @foxglove/rosmsg2-serialization (little endian) and @foxglove/cdr (big endian), plus a JSON
 // description of every message (same schema as ../bag_content.py).
-//   write_mcap.js OUT.mcap none|zstd|lz4 OUT.json [--no-summary] [--unchunked]
+//   write_mcap.js OUT.mcap none|zstd|lz4 OUT.json [--no-summary] [--unchunked] [--messages-out=FILE]
 "use strict";
 let mcap, rosmsg, MessageWriter, cdr, zstd, lz4, crc;
 try {
@@ -266,6 +266,14 @@ async function main() {
   }
   await writer.end();
   fs.writeFileSync(out, Buffer.concat(chunks));
+  // --messages-out FILE: the same serialized messages as JSON lines, for the rosbag2 sqlite3
+  // writer (write_rosbag2_db3.py).
+  const messagesOut = flags.find((f) => f.startsWith("--messages-out="));
+  if (messagesOut) {
+    const lines = writes.map(([t, topic, bytes]) => JSON.stringify({ topic, type: channels[topic].type,
+      encoding: topic === "/imu/json" ? "json" : "cdr", t: t.toString(), data: hex(bytes) }));
+    fs.writeFileSync(messagesOut.slice("--messages-out=".length), lines.join("\n") + "\n");
+  }
   content.receive_ns = {};
   for (const [t, topic] of writes) (content.receive_ns[topic] ||= []).push(t);
   // Stamps as exact decimal strings: JSON numbers above 2^53 would lose digits.
