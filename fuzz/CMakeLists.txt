@@ -23,3 +23,6 @@ licd_add_fuzzer(fuzz_sim_world SOURCES ${PROJECT_SOURCE_DIR}/tools/sim/fuzz/fuzz
 licd_add_fuzzer(fuzz_pose_datagram SOURCES fuzz_pose_datagram.cpp LIBS licd::outputs)
 licd_add_fuzzer(fuzz_recording SOURCES fuzz_recording.cpp LIBS licd::recording)
 licd_add_fuzzer(fuzz_lidar_frontend SOURCES ${PROJECT_SOURCE_DIR}/tests/lidar/fuzz/fuzz_lidar_frontend.cpp LIBS licd::core)
+licd_add_fuzzer(fuzz_ros1_bag SOURCES fuzz_ros1_bag.cpp LIBS licd::bag)
+licd_add_fuzzer(fuzz_mcap SOURCES fuzz_mcap.cpp LIBS licd::bag)
+licd_add_fuzzer(fuzz_ros_messages SOURCES fuzz_ros_messages.cpp LIBS licd::bag)

@@ -43,7 +43,8 @@ inline void check_imu(const std::vector<Event>& events, const YAML::Node& sample
     const auto& s = samples[i];
     EXPECT_EQ(e.imu.stamp.sensor_ns, s["stamp_ns"].as<std::int64_t>());
     EXPECT_EQ(e.imu.stamp.host_ns, s["stamp_ns"].as<std::int64_t>());
-    EXPECT_GT(e.imu.stamp.arrival_ns, e.imu.stamp.sensor_ns);  // the writers receive later
+    EXPECT_EQ(e.imu.stamp.arrival_ns, e.imu.stamp.sensor_ns);  // a bag has no host arrival time
+    EXPECT_EQ(e.arrival_ns, e.imu.stamp.sensor_ns);
     for (int k = 0; k < 3; ++k) {
       EXPECT_EQ(e.imu.w_m[k], s["w"][k].as<double>());
       EXPECT_EQ(e.imu.a_m[k], s["a"][k].as<double>());

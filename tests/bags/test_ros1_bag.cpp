@@ -181,3 +181,25 @@ TEST(Ros1Bag, NotABagIsAClearError) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Ros1Bag, EventsComeInStampOrderThoughTheBagStoresReceiveOrder) {
+  Ros1Bag b("lz4");
+  if (b.skipped) GTEST_SKIP() << "python3-rosbag missing";
+  // The writer receives each cloud 100 ms after its stamp, images 1 ms, IMU samples 0.3 ms.
+  BagSource source(b.bag, topics("imu=/imu/data,camera=/cam0/image_raw,lidar=/velodyne_points"));
+  const auto events = drain(source);
+  ASSERT_EQ(events.size(), 40u + 3u + 2u);
+  for (std::size_t i = 1; i < events.size(); ++i) ASSERT_LE(events[i - 1].arrival_ns, events[i].arrival_ns) << i;
+  EXPECT_EQ(source.stats().late_events, 0u);
+  // The first cloud is received after IMU sample 20 but delivered before the samples stamped
+  // after its first point.
+  const auto receive = b.content["receive_ns"]["/velodyne_points"][0].as<std::int64_t>();
+  ASSERT_GT(receive, b.topic("/imu/data")[19]["stamp_ns"].as<std::int64_t>());
+  const auto sweep = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::LidarSweepDecoded; });
+  ASSERT_NE(sweep, events.end());
+  EXPECT_LT(sweep - events.begin(), 19);
+}
+
+}  // namespace

@@ -1,5 +1,6 @@
 #include "licd/drivers/recording/bag_source.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace licd::recording {
@@ -97,30 +98,39 @@ void BagSource::select(SensorKind kind, const std::string& named) {
 const std::string& BagSource::topic(SensorKind kind) const { return selected_[static_cast<std::size_t>(kind)].topic; }
 MessageType BagSource::type(SensorKind kind) const { return selected_[static_cast<std::size_t>(kind)].type; }
 
+void BagSource::queue(Event&& event) {
+  const std::int64_t stamp = event.arrival_ns;
+  queued_.push(Queued{stamp, queued_order_++, std::move(event)});
+}
+
+bool BagSource::window_full() const {
+  return !queued_.empty() && newest_log_ns_ - queued_.top().stamp_ns > kReorderWindowNs;
+}
+
+// Decodes one message into its events (stamps: the header stamp, see the header).
 bool BagSource::convert(const bag::BagMessage& message, const Selected& selected) {
   const auto& topic = reader_->topics()[message.topic];
   bag::RosCursor in(*topic.encoding, message.data);
   Event event;
-  event.arrival_ns = message.log_time_ns;
   switch (selected.type) {
     case MessageType::Imu:
       event.kind = Event::ImuDecoded;
       event.imu = bag::decode_imu(in);
-      event.imu.stamp.arrival_ns = message.log_time_ns;
+      event.arrival_ns = event.imu.stamp.arrival_ns;
       ++stats_.imu_samples;
       break;
     case MessageType::Image:
     case MessageType::CompressedImage:
       event.kind = Event::CameraImage;
       event.frame = selected.type == MessageType::Image ? bag::decode_image(in) : bag::decode_compressed_image(in);
-      event.frame.stamp.arrival_ns = message.log_time_ns;
       event.frame.sequence = camera_sequence_++;
+      event.arrival_ns = event.frame.stamp.arrival_ns;
       ++stats_.camera_frames;
       break;
     case MessageType::PointCloud2:
       event.kind = Event::LidarSweepDecoded;
       event.sweep = bag::decode_point_cloud2(in);
-      event.sweep.stamp.arrival_ns = message.log_time_ns;
+      event.arrival_ns = event.sweep.stamp.arrival_ns;
       ++stats_.lidar_sweeps;
       break;
     case MessageType::VelodyneScan:
@@ -131,20 +141,21 @@ bool BagSource::convert(const bag::BagMessage& message, const Selected& selected
         udp.dst_port = kVelodyneDataPort;
         udp.dst.port = kVelodyneDataPort;
         udp.bytes.assign(packet.data.begin(), packet.data.end());
-        queued_.push_back(std::move(udp));
+        queue(std::move(udp));
         ++stats_.lidar_packets;
       }
-      return !queued_.empty();
+      return true;
     default:
       return false;
   }
-  queued_.push_back(std::move(event));
+  queue(std::move(event));
   return true;
 }
 
 std::optional<Event> BagSource::next() {
   bag::BagMessage message;
-  while (queued_.empty() && reader_->next(message)) {
+  while (!window_full() && reader_->next(message)) {
+    newest_log_ns_ = std::max(newest_log_ns_, message.log_time_ns);
     const Selected* selected = nullptr;
     for (const auto& s : selected_) {
       if (s.index == message.topic) selected = &s;
@@ -164,8 +175,11 @@ std::optional<Event> BagSource::next() {
     }
   }
   if (queued_.empty()) return std::nullopt;
-  Event event = std::move(queued_.front());
-  queued_.pop_front();
+  // priority_queue::top() is const: the event is moved out just before the pop discards it.
+  Event event = std::move(const_cast<Queued&>(queued_.top()).event);
+  queued_.pop();
+  if (event.arrival_ns < last_delivered_ns_) ++stats_.late_events;
+  last_delivered_ns_ = std::max(last_delivered_ns_, event.arrival_ns);
   return event;
 }
 

@@ -6,11 +6,14 @@
 //   velodyne_msgs/VelodyneScan   -> one LidarUdp event per 1206-byte packet (dst_port 2368,
 //                                   arrival_ns = the packet's stamp), for the VLP-16 decoder
 //   sensor_msgs/PointCloud2      -> LidarSweepDecoded
-// Header stamps are the sensor times (sensor_ns = host_ns); arrival_ns is the bag's receive
-// time. Undecodable messages are counted and described (file, topic, offset) and skipped.
+// Header stamps are the sensor times: a bag carries no host arrival times (its receive times
+// are another node's clock and order), so every stamp of an event is its header stamp
+// (sensor_ns = arrival_ns = host_ns; a VelodyneScan packet: its own stamp), and events come in
+// stamp order: a reorder window (1 s of receive time) sorts what the bag stores in receive
+// order. Undecodable messages are counted and described (file, topic, offset) and skipped.
 #include <array>
 #include <cstdint>
-#include <deque>
+#include <queue>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -41,6 +44,8 @@ struct BagSourceStats {
   std::uint64_t topic_errors = 0;        // named topic absent, of the wrong type or encoding,
                                          // or several candidates and none named
   std::uint64_t other_messages = 0;      // on topics not chosen
+  std::uint64_t late_events = 0;         // stamp older than an event already delivered (beyond
+                                         // the reorder window): delivered, out of order
   std::vector<std::string> errors;       // first 100 lines, the container's included
 };
 
@@ -60,6 +65,9 @@ class BagSource {
   const std::vector<bag::BagTopic>& topics() const { return reader_->topics(); }
   const BagSourceStats& stats() const;
   const bag::BagReadStats& container_stats() const { return reader_->stats(); }
+  // How long (receive time) a message may arrive after one with a later stamp and still be
+  // delivered in stamp order.
+  static constexpr std::int64_t kReorderWindowNs = 1'000'000'000;
 
  private:
   struct Selected {
@@ -71,10 +79,22 @@ class BagSource {
   void topic_error(std::string line);
   bool convert(const bag::BagMessage& message, const Selected& selected);
 
+  struct Queued {
+    std::int64_t stamp_ns;
+    std::uint64_t order;  // ties: bag order
+    Event event;
+    bool operator<(const Queued& o) const { return stamp_ns != o.stamp_ns ? stamp_ns > o.stamp_ns : order > o.order; }
+  };
+  void queue(Event&& event);
+  bool window_full() const;
+
   std::string path_;
   std::unique_ptr<bag::BagReader> reader_;
   std::array<Selected, 4> selected_;  // by SensorKind
-  std::deque<Event> queued_;
+  std::priority_queue<Queued> queued_;  // earliest stamp on top
+  std::uint64_t queued_order_ = 0;
+  std::int64_t newest_log_ns_ = INT64_MIN;
+  std::int64_t last_delivered_ns_ = INT64_MIN;
   std::uint32_t camera_sequence_ = 0;
   mutable BagSourceStats stats_;
   std::vector<std::string> own_errors_;
