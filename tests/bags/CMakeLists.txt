@@ -6,3 +6,5 @@ licd_add_test(test_bag_mcap SOURCES test_mcap.cpp LIBS licd::recording licd::bag
 target_include_directories(test_bag_mcap PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
 licd_add_test(test_bag_rosbag2 SOURCES test_rosbag2.cpp LIBS licd::recording licd::bag yaml-cpp)
 target_include_directories(test_bag_rosbag2 PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
+licd_add_test(test_bag_euroc SOURCES test_bag_euroc.cpp LIBS licd::recording licd::bag licd::camera_io yaml-cpp)
+target_include_directories(test_bag_euroc PRIVATE ${PROJECT_SOURCE_DIR}/tests/recording)
