@@ -11,6 +11,7 @@ packages=(
   libboost-dev libyaml-cpp-dev libpcap-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev libspdlog-dev libsystemd-dev
+  libssl-dev                # libcrypto SHA-256: MAVLink 2 message signing
   socat tcpdump python3 python3-matplotlib
   python3-canmatrix nodejs
   libbz2-dev liblz4-dev libzstd-dev libsqlite3-dev      # ROS bag readers (drivers/bag)

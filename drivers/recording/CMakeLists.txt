@@ -1,10 +1,14 @@
-# licd_recording: recording directories (manifest, pcap streams, EuRoC images) and replay;
-# ROS bags as replay sources (bag_source.hpp, containers in licd_bag).
+# licd_recording: recording directories (manifest, pcap streams, EuRoC images) and replay
+# sources (licd recordings, EuRoC/TUM-VI datasets, ROS bags: bag_source.hpp, containers in
+# licd_bag) behind one interface (replay_source.hpp).
 find_package(Threads REQUIRED)
 add_library(licd_recording STATIC
   src/manifest.cpp
   src/pcap_writers.cpp
   src/recording_reader.cpp
+  src/replay_source.cpp
+  src/euroc_dataset.cpp
+  src/euroc_source.cpp
   src/recorder.cpp
   src/bag_source.cpp
 )
