@@ -13,6 +13,7 @@
 #include "licd/daemon/realtime.hpp"
 #include "licd/daemon/status_board.hpp"
 #include "licd/daemon/systemd_notify.hpp"
+#include "licd/drivers/recording/bag_source.hpp"
 #include "licd/pipeline/recording_pipeline.hpp"
 #include "pipeline.hpp"
 #include "pose_thread.hpp"
@@ -47,9 +48,19 @@ DaemonConfig prepare_config(const AppOptions& o) {
   return c;
 }
 
+// --topics for a bag replay (throws std::invalid_argument on a malformed list).
+recording::ReplaySourceOptions source_options(const AppOptions& o) {
+  recording::ReplaySourceOptions options;
+  const auto choice = recording::parse_topic_choice(o.replay_topics);
+  if (!choice.imu.empty()) options.topics["imu"] = choice.imu;
+  if (!choice.camera.empty()) options.topics["camera"] = choice.camera;
+  if (!choice.lidar.empty()) options.topics["lidar"] = choice.lidar;
+  return options;
+}
+
 // A replay runs the sensors the source has (and the configuration enables).
-void restrict_to_recording(DaemonConfig& c, const std::string& dir) {
-  const auto probe = recording::open_replay_source(dir);
+void restrict_to_recording(DaemonConfig& c, const std::string& dir, const recording::ReplaySourceOptions& options) {
+  const auto probe = recording::open_replay_source(dir, options);
   c.imu.enabled = c.imu.enabled && probe->contents().imu;
   c.lidar.enabled = c.lidar.enabled && probe->contents().lidar;
   c.camera.enabled = c.camera.enabled && !probe->contents().cameras.empty();
@@ -58,8 +69,8 @@ void restrict_to_recording(DaemonConfig& c, const std::string& dir) {
 
 // A dataset's calibration (camera-IMU extrinsics, IMU noise) where the configuration's
 // estimator section is silent, as lic-replay does (pipeline::estimator_config_for_source).
-void apply_source_calibration(DaemonConfig& c, const std::string& dir) {
-  const auto probe = recording::open_replay_source(dir);
+void apply_source_calibration(DaemonConfig& c, const std::string& dir, const recording::ReplaySourceOptions& options) {
+  const auto probe = recording::open_replay_source(dir, options);
   YAML::Emitter text;
   text << c.estimator;
   const auto result = pipeline::estimator_config_for_source(c.estimator.IsDefined() && !c.estimator.IsNull() ? text.c_str() : "",
@@ -72,7 +83,7 @@ void apply_source_calibration(DaemonConfig& c, const std::string& dir) {
 // dataset's sensor.yaml) in a replay, sensors.camera.calibration live.
 CameraIntrinsics camera_intrinsics_for(const DaemonConfig& c, const AppOptions& o) {
   if (!o.replay_dir.empty()) {
-    const auto probe = recording::open_replay_source(o.replay_dir);
+    const auto probe = recording::open_replay_source(o.replay_dir, source_options(o));
     return pipeline::source_camera_intrinsics(probe->contents());
   }
   if (c.camera.calibration.empty()) throw std::runtime_error("sensors.camera.calibration: required with the camera on");
@@ -144,8 +155,8 @@ int run_daemon(const AppOptions& o) {
   try {
     config = prepare_config(o);
     if (!o.replay_dir.empty()) {
-      restrict_to_recording(config, o.replay_dir);
-      apply_source_calibration(config, o.replay_dir);
+      restrict_to_recording(config, o.replay_dir, source_options(o));
+      apply_source_calibration(config, o.replay_dir, source_options(o));
     }
     if (config.camera.enabled) intrinsics = camera_intrinsics_for(config, o);
     outputs = std::make_unique<PoseOutputs>(config);
@@ -195,7 +206,7 @@ int run_daemon(const AppOptions& o) {
     }
 
     if (!o.replay_dir.empty()) {
-      replay = std::make_unique<ReplaySource>(config, ReplayOptions{o.replay_dir, o.speed, o.loops}, queues, health);
+      replay = std::make_unique<ReplaySource>(config, ReplayOptions{o.replay_dir, o.speed, o.loops, source_options(o)}, queues, health);
       replay->register_status(board);
       replay->start();
     } else {

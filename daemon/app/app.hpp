@@ -10,6 +10,7 @@ namespace licd::daemon {
 struct AppOptions {
   std::string config_file;
   std::string replay_dir;     // --replay DIR
+  std::string replay_topics;  // --topics imu=T,camera=T,lidar=T (ROS bags)
   double speed = 1.0;         // --speed X; 0 with --fast
   int loops = 1;              // --loop N: replay the recording N times (benchmarks)
   std::string record_dir;     // --record DIR

@@ -232,7 +232,7 @@ ReplaySource::ReplaySource(const DaemonConfig& config, ReplayOptions options, Se
 }
 
 void ReplaySource::open_pass() {
-  reader_ = recording::open_replay_source(options_.dir);
+  reader_ = recording::open_replay_source(options_.dir, options_.source);
   pipeline::MeasurementSinks sinks;
   sinks.imu = [this](const ImuSample& s) {
     health_.imu.seen(monotonic_now_ns());

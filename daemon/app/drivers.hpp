@@ -103,6 +103,7 @@ struct ReplayOptions {
   std::string dir;
   double speed = 1.0;  // 0 = as fast as possible
   int loops = 1;       // --loop N: the recording N times, each pass 1 s after the previous one
+  recording::ReplaySourceOptions source;  // --topics (bags)
 };
 
 class ReplaySource {

@@ -1,7 +1,7 @@
 // licd: the real-time LiDAR-inertial-camera odometry daemon (docs/daemon.md).
 //   licd --config FILE [--udp-out H:P] [--mavlink-out H:P] [--mavlink-serial DEV[:BAUD]] [--can-out IFACE]
 //        [--record DIR]
-//   licd --config FILE --replay DIR [--speed X | --fast] [--loop N]
+//   licd --config FILE --replay DIR [--speed X | --fast] [--loop N] [--topics imu=T,camera=T,lidar=T]
 //   licd status [--socket PATH]
 #include <CLI/CLI.hpp>
 
@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   auto* speed = app.add_option("--speed", o.speed, "replay speed factor")->check(CLI::PositiveNumber)->needs(replay);
   app.add_option("--loop", o.loops, "replay the recording N times (each pass re-initializes)")
       ->check(CLI::Range(1, 100000))->needs(replay);
+  app.add_option("--topics", o.replay_topics, "ROS bags: imu=TOPIC,camera=TOPIC,lidar=TOPIC")->needs(replay);
   app.add_flag("--fast", fast, "replay as fast as the estimator runs")->needs(replay)->excludes(speed);
   auto* record = app.add_option("--record", o.record_dir, "record the raw sensor streams to DIR")->excludes(replay);
   (void)record;

@@ -30,8 +30,8 @@ inline TopicChoice topics(const std::string& spec) {
 inline std::vector<Event> events_of(const std::filesystem::path& bag, const TopicChoice& choice) {
   BagSource source(bag, choice);
   auto events = drain(source);
-  EXPECT_EQ(source.stats().undecodable_messages, 0u);
-  for (const auto& e : source.stats().errors) ADD_FAILURE() << e;
+  EXPECT_EQ(source.bag_stats().undecodable_messages, 0u);
+  for (const auto& e : source.bag_stats().errors) ADD_FAILURE() << e;
   return events;
 }
 

@@ -75,7 +75,7 @@ void check_against_folder(const std::filesystem::path& bag) {
   EXPECT_EQ(imu_at, imu.size());
   EXPECT_EQ(frames, 95u);
   EXPECT_FALSE(camera.next().has_value());
-  EXPECT_EQ(source.stats().errors.size(), 0u);
+  EXPECT_EQ(source.bag_stats().errors.size(), 0u);
 }
 
 TEST(BagFromEuroc, Ros1BagHoldsTheFolderSampleForSampleAndPixelForPixel) {

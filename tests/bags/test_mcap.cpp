@@ -66,10 +66,10 @@ TEST(Mcap, AnUnknownMessageEncodingIsRefusedByName) {
   if (m.skipped) GTEST_SKIP() << kSkip;
   BagSource source(m.file, topics("imu=/imu/json"));
   EXPECT_FALSE(source.has(SensorKind::Imu));
-  ASSERT_EQ(source.stats().errors.size(), 1u);
-  EXPECT_NE(source.stats().errors[0].find("topic /imu/json has the unknown message encoding 'json'"), std::string::npos)
-      << source.stats().errors[0];
-  EXPECT_EQ(source.stats().topic_errors, 1u);
+  ASSERT_EQ(source.bag_stats().errors.size(), 1u);
+  EXPECT_NE(source.bag_stats().errors[0].find("topic /imu/json has the unknown message encoding 'json'"), std::string::npos)
+      << source.bag_stats().errors[0];
+  EXPECT_EQ(source.bag_stats().topic_errors, 1u);
 }
 
 TEST(Mcap, SeveralImuTopicsNeedAName) {
@@ -77,9 +77,9 @@ TEST(Mcap, SeveralImuTopicsNeedAName) {
   if (m.skipped) GTEST_SKIP() << kSkip;
   BagSource source(m.file, licd::recording::parse_topic_choice("camera=none,lidar=none"));
   EXPECT_FALSE(source.has(SensorKind::Imu));
-  ASSERT_EQ(source.stats().errors.size(), 1u);
-  EXPECT_NE(source.stats().errors[0].find("several imu topics (/imu/data, /imu/data_be, /imu/json)"), std::string::npos)
-      << source.stats().errors[0];
+  ASSERT_EQ(source.bag_stats().errors.size(), 1u);
+  EXPECT_NE(source.bag_stats().errors[0].find("several imu topics (/imu/data, /imu/data_be, /imu/json)"), std::string::npos)
+      << source.bag_stats().errors[0];
 }
 
 TEST(Mcap, ATruncatedFileReplaysWhatPrecedesTheCut) {
@@ -95,8 +95,8 @@ TEST(Mcap, ATruncatedFileReplaysWhatPrecedesTheCut) {
   EXPECT_GT(events.size(), 5u);
   EXPECT_LT(source.container_stats().messages, 139u);
   EXPECT_EQ(source.container_stats().truncated_files, 1u);
-  ASSERT_FALSE(source.stats().errors.empty());
-  EXPECT_NE(source.stats().errors[0].find(cut.string() + " at offset "), std::string::npos) << source.stats().errors[0];
+  ASSERT_FALSE(source.bag_stats().errors.empty());
+  EXPECT_NE(source.bag_stats().errors[0].find(cut.string() + " at offset "), std::string::npos) << source.bag_stats().errors[0];
 }
 
 TEST(Mcap, AChunkWithABadLengthIsSkippedAndTheNextChunksReplay) {

@@ -89,12 +89,12 @@ TEST(Ros1Bag, TheOnlyTopicOfAKindIsPickedAndAmbiguityIsReported) {
   EXPECT_EQ(source.topic(SensorKind::Imu), "/imu/data");
   EXPECT_FALSE(source.has(SensorKind::Camera));  // six camera topics
   EXPECT_FALSE(source.has(SensorKind::Lidar));   // packets and points
-  EXPECT_EQ(source.stats().topic_errors, 2u);
-  ASSERT_FALSE(source.stats().errors.empty());
-  EXPECT_NE(source.stats().errors[0].find("several camera topics"), std::string::npos) << source.stats().errors[0];
+  EXPECT_EQ(source.bag_stats().topic_errors, 2u);
+  ASSERT_FALSE(source.bag_stats().errors.empty());
+  EXPECT_NE(source.bag_stats().errors[0].find("several camera topics"), std::string::npos) << source.bag_stats().errors[0];
   const auto events = drain(source);
   EXPECT_EQ(events.size(), 40u);
-  EXPECT_EQ(source.stats().other_messages, 23u);
+  EXPECT_EQ(source.bag_stats().other_messages, 23u);
 }
 
 TEST(Ros1Bag, ATopicOfTheWrongTypeIsRefusedAndTheRestReplays) {
@@ -103,8 +103,8 @@ TEST(Ros1Bag, ATopicOfTheWrongTypeIsRefusedAndTheRestReplays) {
   BagSource source(b.bag, licd::recording::parse_topic_choice("imu=/cam0/image_raw,camera=/cam0/image_raw,lidar=/nope"));
   EXPECT_FALSE(source.has(SensorKind::Imu));
   EXPECT_EQ(source.topic(SensorKind::Camera), "/cam0/image_raw");
-  EXPECT_EQ(source.stats().topic_errors, 2u);
-  const auto& errors = source.stats().errors;
+  EXPECT_EQ(source.bag_stats().topic_errors, 2u);
+  const auto& errors = source.bag_stats().errors;
   ASSERT_EQ(errors.size(), 2u);
   EXPECT_NE(errors[0].find("topic /cam0/image_raw is sensor_msgs/Image, not sensor_msgs/Imu"), std::string::npos)
       << errors[0];
@@ -129,8 +129,8 @@ TEST(Ros1Bag, ATruncatedBagReplaysWhatPrecedesTheCut) {
   EXPECT_EQ(source.container_stats().truncated_files, 1u);
   EXPECT_GT(source.container_stats().messages, 10u);
   EXPECT_LT(source.container_stats().messages, 63u);
-  ASSERT_FALSE(source.stats().errors.empty());
-  EXPECT_NE(source.stats().errors[0].find(cut.string() + " at offset "), std::string::npos) << source.stats().errors[0];
+  ASSERT_FALSE(source.bag_stats().errors.empty());
+  EXPECT_NE(source.bag_stats().errors[0].find(cut.string() + " at offset "), std::string::npos) << source.bag_stats().errors[0];
 }
 
 TEST(Ros1Bag, AChunkWithABadLengthIsSkippedAndTheNextChunksReplay) {
@@ -156,7 +156,7 @@ TEST(Ros1Bag, AChunkWithABadLengthIsSkippedAndTheNextChunksReplay) {
   EXPECT_GT(events.size(), 0u);
   EXPECT_LT(events.size(), full);  // the second chunk's samples are lost
   EXPECT_GE(source.container_stats().resyncs, 1u);
-  const auto& errors = source.stats().errors;
+  const auto& errors = source.bag_stats().errors;
   ASSERT_FALSE(errors.empty());
   EXPECT_NE(errors[0].find("at offset " + std::to_string(start)), std::string::npos) << errors[0];
   // Only that chunk is lost: every later one is found again and decompressed.
@@ -192,7 +192,7 @@ TEST(Ros1Bag, EventsComeInStampOrderThoughTheBagStoresReceiveOrder) {
   const auto events = drain(source);
   ASSERT_EQ(events.size(), 40u + 3u + 2u);
   for (std::size_t i = 1; i < events.size(); ++i) ASSERT_LE(events[i - 1].arrival_ns, events[i].arrival_ns) << i;
-  EXPECT_EQ(source.stats().late_events, 0u);
+  EXPECT_EQ(source.bag_stats().late_events, 0u);
   // The first cloud is received after IMU sample 20 but delivered before the samples stamped
   // after its first point.
   const auto receive = b.content["receive_ns"]["/velodyne_points"][0].as<std::int64_t>();
@@ -200,6 +200,33 @@ TEST(Ros1Bag, EventsComeInStampOrderThoughTheBagStoresReceiveOrder) {
   const auto sweep = std::find_if(events.begin(), events.end(), [](const Event& e) { return e.kind == Event::LidarSweepDecoded; });
   ASSERT_NE(sweep, events.end());
   EXPECT_LT(sweep - events.begin(), 19);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Ros1Bag, OpenReplaySourceDetectsTheBagAndPassesTheTopics) {
+  Ros1Bag b("bz2");
+  if (b.skipped) GTEST_SKIP() << "python3-rosbag missing";
+  EXPECT_EQ(licd::recording::detect_replay_format(b.bag), "rosbag1");
+  licd::recording::ReplaySourceOptions options;
+  options.topics["camera"] = "/cam0/image_raw/compressed_png";
+  options.topics["lidar"] = "/velodyne_packets";
+  const auto source = licd::recording::open_replay_source(b.bag, options);
+  const auto& contents = source->contents();
+  EXPECT_EQ(contents.format, "rosbag1");
+  EXPECT_TRUE(contents.imu);
+  EXPECT_TRUE(contents.lidar);
+  ASSERT_EQ(contents.cameras.size(), 1u);
+  EXPECT_EQ(contents.cameras[0].name, "/cam0/image_raw/compressed_png");
+  EXPECT_FALSE(contents.has_arrival_times);
+  std::size_t n = 0;
+  while (source->next()) ++n;
+  EXPECT_EQ(n, 40u + 3u + 3u * 76u);
+  EXPECT_EQ(source->stats().imu_records, 40u);
+  EXPECT_EQ(source->stats().camera_frames, 3u);
+  EXPECT_EQ(source->stats().lidar_records, 3u * 76u);
 }
 
 }  // namespace

@@ -79,8 +79,8 @@ TEST(Rosbag2, AMissingOrDamagedFileIsCountedAndTheRestReplays) {
   const auto events = drain(source);
   EXPECT_GT(events.size(), 0u);
   EXPECT_LT(events.size(), 40u);
-  ASSERT_FALSE(source.stats().errors.empty());
-  EXPECT_NE(source.stats().errors[0].find("bag_0.db3"), std::string::npos) << source.stats().errors[0];
+  ASSERT_FALSE(source.bag_stats().errors.empty());
+  EXPECT_NE(source.bag_stats().errors[0].find("bag_0.db3"), std::string::npos) << source.bag_stats().errors[0];
 
   std::filesystem::remove(b.folder / "bag_1.db3");
   std::filesystem::remove(b.folder / "bag_0.db3");

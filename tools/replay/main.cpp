@@ -5,6 +5,7 @@
 //
 //   lic-replay --config FILE --recording DIR --trajectory-out EST.txt
 //              [--covariance-out COV.txt] [--calibration-out CALIB.txt] [--sensors imu,camera]
+//              [--topics imu=/imu/data,camera=/cam0/image_raw,lidar=/velodyne_packets]   (ROS bags)
 //              [--timing] [--stats-out STATS.csv]
 #include <algorithm>
 #include <cstdio>
@@ -23,6 +24,7 @@
 #include "licd/eval/calibration.hpp"
 #include "licd/eval/nees.hpp"
 #include "licd/tools/trajectory_io.hpp"
+#include "licd/drivers/recording/bag_source.hpp"
 #include "licd/pipeline/recording_pipeline.hpp"
 #include "lidar_summary.hpp"
 #include "stats_writer.hpp"
@@ -142,6 +144,8 @@ int main(int argc, char** argv) {
   app.add_option("--covariance-out", covariance_out, "COV.txt: 6x6 (orientation, position) covariance");
   app.add_option("--calibration-out", calibration_out, "CALIB.txt: camera-IMU calibration");
   app.add_option("--sensors", sensors, "comma-separated: imu, camera, lidar");
+  std::string topics;
+  app.add_option("--topics", topics, "ROS bags: imu=TOPIC,camera=TOPIC,lidar=TOPIC (default: the only topic of each kind)");
   app.add_option("--stats-out", stats_out, "STATS.csv: per-update stage CPU times and counts");
   app.add_flag("--timing", timing, "print the median CPU time of tracking and filter update per frame");
   CLI11_PARSE(app, argc, argv);
@@ -156,7 +160,12 @@ int main(int argc, char** argv) {
     }
 
     // The source's calibration (a dataset's sensor.yaml) where the configuration is silent.
-    auto source = licd::recording::open_replay_source(recording_dir);
+    licd::recording::ReplaySourceOptions source_options;
+    const auto choice = licd::recording::parse_topic_choice(topics);
+    for (const auto& [kind, topic] : {std::pair{"imu", choice.imu}, {"camera", choice.camera}, {"lidar", choice.lidar}}) {
+      if (!topic.empty()) source_options.topics[kind] = topic;
+    }
+    auto source = licd::recording::open_replay_source(recording_dir, source_options);
     const auto cfg = licd::pipeline::estimator_config_for_source(read_text(config_path), source->contents());
     if (!cfg.ok) throw std::runtime_error(config_path + ": " + cfg.error);
     licd::estimator::EstimatorConfig config = cfg.config;

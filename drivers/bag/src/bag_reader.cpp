@@ -28,13 +28,18 @@ void BagReadStats::error(std::string line) {
   if (errors.size() < kMaxErrorLines) errors.push_back(std::move(line));
 }
 
-bool looks_like_bag(const std::filesystem::path& path) {
+std::string bag_format(const std::filesystem::path& path) {
   std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) return std::filesystem::exists(path / "metadata.yaml", ec);
-  if (!std::filesystem::is_regular_file(path, ec)) return false;
+  if (std::filesystem::is_directory(path, ec)) return std::filesystem::exists(path / "metadata.yaml", ec) ? "rosbag2" : "";
+  if (!std::filesystem::is_regular_file(path, ec)) return "";
   const auto head = file_head(path);
-  return is_ros1_bag(head) || is_mcap(head) || is_sqlite3(head);
+  if (is_ros1_bag(head)) return "rosbag1";
+  if (is_mcap(head)) return "mcap";
+  if (is_sqlite3(head)) return "rosbag2";
+  return "";
 }
+
+bool looks_like_bag(const std::filesystem::path& path) { return !bag_format(path).empty(); }
 
 std::unique_ptr<BagReader> open_bag(const std::filesystem::path& path) {
   std::error_code ec;

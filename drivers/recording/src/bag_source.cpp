@@ -41,11 +41,28 @@ TopicChoice parse_topic_choice(std::string_view spec) {
   return choice;
 }
 
+TopicChoice topic_choice(const std::map<std::string, std::string>& topics) {
+  std::string spec;
+  for (const auto& [kind, topic] : topics) spec += kind + "=" + topic + ",";
+  return parse_topic_choice(spec);
+}
+
 BagSource::BagSource(const std::filesystem::path& path, const TopicChoice& choice)
     : path_(path.string()), reader_(bag::open_bag(path)) {
   select(SensorKind::Imu, choice.imu);
   select(SensorKind::Camera, choice.camera);
   select(SensorKind::Lidar, choice.lidar);
+  contents_.format = bag::bag_format(path);
+  contents_.path = path;
+  contents_.imu = has(SensorKind::Imu);
+  contents_.lidar = has(SensorKind::Lidar);
+  contents_.lidar_data_port = kVelodyneDataPort;
+  if (has(SensorKind::Camera)) {
+    CameraStream stream;
+    stream.name = topic(SensorKind::Camera);
+    contents_.cameras.push_back(stream);
+  }
+  contents_.has_arrival_times = false;
 }
 
 BagSource::~BagSource() = default;
@@ -183,7 +200,21 @@ std::optional<Event> BagSource::next() {
   return event;
 }
 
-const BagSourceStats& BagSource::stats() const {
+const ReaderStats& BagSource::stats() const {
+  const auto& own = bag_stats();
+  const auto& container = reader_->stats();
+  reader_stats_.imu_records = own.imu_samples;
+  reader_stats_.lidar_records = own.lidar_packets + own.lidar_sweeps;
+  reader_stats_.camera_frames = own.camera_frames;
+  reader_stats_.malformed_records = own.undecodable_messages + container.damaged_records;
+  reader_stats_.truncated_files = container.truncated_files;
+  reader_stats_.unreadable_files = own.topic_errors;
+  reader_stats_.out_of_order = own.late_events;
+  reader_stats_.errors = own.errors;
+  return reader_stats_;
+}
+
+const BagSourceStats& BagSource::bag_stats() const {
   stats_.errors = reader_->stats().errors;
   for (const auto& line : own_errors_) {
     if (stats_.errors.size() < kMaxErrorLines) stats_.errors.push_back(line);

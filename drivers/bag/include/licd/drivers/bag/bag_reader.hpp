@@ -52,6 +52,8 @@ class BagReader {
 
 // True if the path is a ROS 1 bag, an MCAP file or a rosbag2 folder (by content, not name).
 bool looks_like_bag(const std::filesystem::path& path);
+// "rosbag1", "mcap", "rosbag2" (a folder or a .db3), or "" for none of them.
+std::string bag_format(const std::filesystem::path& path);
 // Opens any of them; throws std::runtime_error naming the path when it is none of them or
 // cannot be opened at all.
 std::unique_ptr<BagReader> open_bag(const std::filesystem::path& path);

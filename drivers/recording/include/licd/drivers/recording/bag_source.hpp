@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <queue>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -23,7 +24,7 @@
 
 #include "licd/drivers/bag/bag_reader.hpp"
 #include "licd/drivers/bag/ros_messages.hpp"
-#include "licd/drivers/recording/recording_reader.hpp"
+#include "licd/drivers/recording/replay_source.hpp"
 
 namespace licd::recording {
 
@@ -34,6 +35,8 @@ struct TopicChoice {
 };
 // Throws std::invalid_argument naming the bad item.
 TopicChoice parse_topic_choice(std::string_view spec);
+// From ReplaySourceOptions::topics (kind -> topic); throws std::invalid_argument on an unknown kind.
+TopicChoice topic_choice(const std::map<std::string, std::string>& topics);
 
 struct BagSourceStats {
   std::uint64_t imu_samples = 0;
@@ -49,21 +52,28 @@ struct BagSourceStats {
   std::vector<std::string> errors;       // first 100 lines, the container's included
 };
 
-class BagSource {
+// One ReplaySource format (open_replay_source detects bags by content).
+class BagSource final : public ReplaySource {
  public:
   // Throws std::runtime_error when the path is no bag at all; topic problems are counted and
   // leave that sensor kind without a topic.
   BagSource(const std::filesystem::path& path, const TopicChoice& choice);
-  ~BagSource();
+  ~BagSource() override;
 
-  std::optional<Event> next();
+  std::optional<Event> next() override;
+  // ReplaySource view: delivered counts, malformed = undecodable messages and damaged
+  // records, out_of_order = late events, every error line.
+  const ReaderStats& stats() const override;
+  // format "rosbag1", "mcap" or "rosbag2"; the chosen topics as sensors (a camera stream
+  // named by its topic); no calibration; has_arrival_times false.
+  const SourceContents& contents() const override { return contents_; }
 
   // The topic chosen for a kind ("" if none) and its message type.
   const std::string& topic(bag::SensorKind kind) const;
   bag::MessageType type(bag::SensorKind kind) const;
   bool has(bag::SensorKind kind) const { return !topic(kind).empty(); }
   const std::vector<bag::BagTopic>& topics() const { return reader_->topics(); }
-  const BagSourceStats& stats() const;
+  const BagSourceStats& bag_stats() const;
   const bag::BagReadStats& container_stats() const { return reader_->stats(); }
   // How long (receive time) a message may arrive after one with a later stamp and still be
   // delivered in stamp order.
@@ -97,6 +107,8 @@ class BagSource {
   std::int64_t last_delivered_ns_ = INT64_MIN;
   std::uint32_t camera_sequence_ = 0;
   mutable BagSourceStats stats_;
+  mutable ReaderStats reader_stats_;
+  SourceContents contents_;
   std::vector<std::string> own_errors_;
 };
 

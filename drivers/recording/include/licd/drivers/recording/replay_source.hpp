@@ -74,7 +74,7 @@ struct SourceCalibration {
 
 // What a source holds.
 struct SourceContents {
-  std::string format;              // "licd-recording", "euroc" (later "rosbag1", "rosbag2")
+  std::string format;              // "licd-recording", "euroc", "rosbag1", "mcap", "rosbag2"
   std::filesystem::path path;      // as opened (for EuRoC: the mav0 folder)
   bool imu = false;
   double imu_rate_hz = 0.0;        // 0 when unknown
