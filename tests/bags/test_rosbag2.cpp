@@ -52,13 +52,18 @@ TEST(Rosbag2, ASqliteFolderSplitOverTwoFilesConverts) {
   check_js_content(b.folder, b.content);
 }
 
-TEST(Rosbag2, AMcapFolderAndALoneDb3FileOpen) {
+TEST(Rosbag2, ALoneDb3FileOpens) {
   Rosbag2Folder b(1);
   if (b.skipped) GTEST_SKIP() << kSkip;
   const auto db3 = b.folder / "bag_0.db3";
   ASSERT_TRUE(licd::bag::looks_like_bag(db3));
   check_imu(events_of(db3, topics("imu=/imu/data")), b.content["topics"]["/imu/data"]);
+}
 
+// The same content in an mcap-storage folder.
+TEST(Rosbag2, AMcapStorageFolderOpens) {
+  Rosbag2Folder b(1);
+  if (b.skipped) GTEST_SKIP() << kSkip;
   const auto mcap_folder = b.dir.path() / "mcap_bag";
   std::filesystem::create_directories(mcap_folder);
   std::filesystem::copy_file(b.mcap, mcap_folder / "mcap_bag_0.mcap");

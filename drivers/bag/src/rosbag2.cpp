@@ -62,10 +62,11 @@ Db3Reader::~Db3Reader() {
 }
 
 bool Db3Reader::next(BagMessage& message) {
-  while (true) {
+  while (!done_) {
     const int rc = sqlite3_step(messages_);
-    if (rc == SQLITE_DONE) return false;
+    if (rc == SQLITE_DONE) break;  // stepping again would restart the query from the top
     if (rc != SQLITE_ROW) {
+      done_ = true;
       ++stats_.damaged_records;
       stats_.error(name_ + ": sqlite3 stopped reading messages: " + sqlite3_errmsg(db_));
       return false;
@@ -89,6 +90,8 @@ bool Db3Reader::next(BagMessage& message) {
     ++stats_.messages;
     return true;
   }
+  done_ = true;
+  return false;
 }
 
 Rosbag2Reader::Rosbag2Reader(const std::filesystem::path& folder) {

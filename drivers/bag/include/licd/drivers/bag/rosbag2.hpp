@@ -37,6 +37,7 @@ class Db3Reader final : public BagReader {
   std::map<std::int64_t, std::size_t> topic_index_;  // topics.id -> index
   std::vector<BagTopic> topics_;
   std::int64_t last_time_ns_ = INT64_MIN;
+  bool done_ = false;
   BagReadStats stats_;
 };
 
