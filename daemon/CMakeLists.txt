@@ -13,6 +13,7 @@ pkg_check_modules(SYSTEMD REQUIRED IMPORTED_TARGET libsystemd)
 # licd_outputs: pose encoders and the transports that send them. No threads of its own.
 add_library(licd_outputs STATIC
   src/pose_datagram.cpp
+  src/pose_auth.cpp
   src/pose_stream_checker.cpp
   src/udp_sender.cpp
   src/mavlink_odometry.cpp
@@ -21,11 +22,12 @@ add_library(licd_outputs STATIC
   src/mavlink_timesync.cpp
   src/euler.cpp
   src/can_encoder.cpp
+  src/body_frame.cpp
   src/socketcan_writer.cpp
 )
 add_library(licd::outputs ALIAS licd_outputs)
 target_include_directories(licd_outputs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# libcrypto: SHA-256 for MAVLink 2 message signing.
+# libcrypto: SHA-256 for MAVLink 2 message signing, HMAC-SHA256 of the pose datagrams.
 pkg_check_modules(LIBCRYPTO REQUIRED IMPORTED_TARGET libcrypto)
 target_link_libraries(licd_outputs PUBLIC licd::core Boost::boost Threads::Threads PRIVATE PkgConfig::LIBCRYPTO)
 licd_set_warnings(licd_outputs)
@@ -33,9 +35,11 @@ licd_set_warnings(licd_outputs)
 # licd_daemon_support: configuration, queues, logging, systemd, status, real time.
 add_library(licd_daemon_support STATIC
   src/daemon_config.cpp
+  src/health.cpp
   src/log.cpp
   src/systemd_notify.cpp
   src/status_board.cpp
+  src/instance_lock.cpp
   src/realtime.cpp
   src/pose_outputs.cpp
   src/mavlink_link.cpp
@@ -44,12 +48,12 @@ add_library(licd_daemon_support STATIC
 add_library(licd::daemon_support ALIAS licd_daemon_support)
 target_include_directories(licd_daemon_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(licd_daemon_support PUBLIC licd::core licd::outputs yaml-cpp Boost::boost Threads::Threads
-                                          PRIVATE PkgConfig::SYSTEMD licd::xsens)
+                                          PRIVATE licd::driver_common PkgConfig::SYSTEMD licd::xsens)
 licd_set_warnings(licd_daemon_support)
 
 # lic-subscribe: prints and checks a pose stream.
 add_executable(lic-subscribe tools/lic_subscribe.cpp)
-target_link_libraries(lic-subscribe PRIVATE licd::outputs CLI11::CLI11)
+target_link_libraries(lic-subscribe PRIVATE licd::outputs licd::version CLI11::CLI11)
 licd_set_warnings(lic-subscribe)
 install(TARGETS lic-subscribe RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
@@ -71,15 +75,16 @@ install(FILES ${CMAKE_BINARY_DIR}/systemd/licd.service DESTINATION ${LICD_SYSTEM
 install(FILES ${PROJECT_SOURCE_DIR}/systemd/60-licd-xsens.rules DESTINATION ${LICD_UDEV_RULES_DIR})
 install(FILES ${PROJECT_SOURCE_DIR}/config/licd.yaml DESTINATION ${LICD_CONFIG_DIR})
 install(FILES ${PROJECT_SOURCE_DIR}/config/licd.dbc DESTINATION ${CMAKE_INSTALL_DATADIR}/licd)
-install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_DIR}/docs/pose-protocol.md
+install(FILES ${PROJECT_SOURCE_DIR}/systemd/licd-realtime.conf ${PROJECT_SOURCE_DIR}/systemd/licd-can.conf
+              ${PROJECT_SOURCE_DIR}/docs/pose-protocol.md
         DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 # licd: the daemon (app/: drivers' threads, estimator loop, modes; main.cpp parses arguments).
-add_executable(licd app/main.cpp app/app.cpp app/config_file.cpp app/pipeline.cpp app/pose_thread.cpp
-                    app/drivers.cpp)
+add_executable(licd app/main.cpp app/app.cpp app/check_config.cpp app/pipeline.cpp app/pose_thread.cpp
+                    app/drivers.cpp app/process_control.cpp app/camera_damage.cpp)
 target_link_libraries(licd PRIVATE licd::daemon_support licd::outputs licd::pipeline licd::core licd::vlp16 licd::xsens
-                                   licd::recording licd::driver_common licd::camera_io licd::vision licd::toolkit
-                                   CLI11::CLI11 yaml-cpp)
+                                   licd::recording licd::driver_common licd::camera_io licd::vision licd::trajectory_io
+                                   licd::version CLI11::CLI11 yaml-cpp)
 target_include_directories(licd PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/app)
 licd_set_warnings(licd)
 install(TARGETS licd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

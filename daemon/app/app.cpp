@@ -6,9 +6,14 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include "drivers.hpp"
+#include "licd/daemon/exit_status.hpp"
+#include "licd/daemon/instance_lock.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/daemon/log.hpp"
+#include "licd/daemon/pose_datagram.hpp"
 #include "licd/daemon/pose_outputs.hpp"
 #include "licd/daemon/realtime.hpp"
 #include "licd/daemon/status_board.hpp"
@@ -17,6 +22,7 @@
 #include "licd/pipeline/recording_pipeline.hpp"
 #include "pipeline.hpp"
 #include "pose_thread.hpp"
+#include "process_control.hpp"
 
 namespace licd::daemon {
 
@@ -24,22 +30,6 @@ namespace {
 
 constexpr int kTickMs = 20;                         // main loop: status, health, watchdog
 constexpr std::int64_t kHeartbeatMaxAgeNs = 2'000'000'000;  // estimator loop stuck beyond this
-
-// SIGTERM/SIGINT are blocked in every thread (the mask is inherited) and taken by the main
-// loop with sigtimedwait: no async handler, a clean, ordered shutdown.
-sigset_t block_termination_signals() {
-  sigset_t set;
-  sigemptyset(&set);
-  sigaddset(&set, SIGTERM);
-  sigaddset(&set, SIGINT);
-  pthread_sigmask(SIG_BLOCK, &set, nullptr);
-  return set;
-}
-
-bool termination_requested(const sigset_t& set) {
-  const timespec zero{0, 0};
-  return sigtimedwait(&set, nullptr, &zero) > 0;
-}
 
 DaemonConfig prepare_config(const AppOptions& o) {
   DaemonConfig c = load_licd_config(o.config_file);
@@ -77,6 +67,7 @@ void apply_source_calibration(DaemonConfig& c, const std::string& dir, const rec
                                                             probe->contents());
   if (!result.ok) throw std::runtime_error("estimator: " + result.error);
   c.estimator_config = result.config;
+  reapply_rig_sections(c);  // the rig sections win over the dataset's calibration too
 }
 
 // The camera's intrinsics: the replay source's calibration (a recording's camchain, a
@@ -86,8 +77,7 @@ CameraIntrinsics camera_intrinsics_for(const DaemonConfig& c, const AppOptions& 
     const auto probe = recording::open_replay_source(o.replay_dir, source_options(o));
     return pipeline::source_camera_intrinsics(probe->contents());
   }
-  if (c.camera.calibration.empty()) throw std::runtime_error("sensors.camera.calibration: required with the camera on");
-  return pipeline::camera_intrinsics(c.camera.calibration, c.camera.name);
+  return live_camera_intrinsics(c);
 }
 
 // The daemon's sensor switches decide what the estimator uses.
@@ -145,24 +135,84 @@ void watch_health(SensorHealth& health, const DaemonConfig& c, RateLimiter& limi
   watch("camera", health.camera, c.camera.enabled);
 }
 
+// The replay's damage, one warning per problem, and its verdict: nothing usable replayed (no
+// IMU sample decoded: no pose can follow) is a failure, exit 1; a damaged but usable
+// recording replays what it can and exits 0 (its warnings name what was skipped).
+int report_replay(const std::string& dir, const std::vector<std::string>& damage, std::uint64_t imu_samples) {
+  for (const std::string& line : damage) log_line(LogPriority::kWarning, "licd: replay of " + dir + ": " + line);
+  log_line(damage.empty() ? LogPriority::kInfo : LogPriority::kWarning,
+           "licd: replay of " + dir + ": " + std::to_string(imu_samples) + " IMU samples decoded, " +
+               (damage.empty() ? std::string("no damage found") : std::to_string(damage.size()) + " problems (above)"));
+  if (imu_samples > 0) return kExitOk;
+  log_line(LogPriority::kError, "licd: nothing usable replayed from " + dir + ": no IMU sample decoded (the base sensor)");
+  return kExitFailure;
+}
+
+// One journal line per change of the published health, with its cause.
+void journal_health(const PoseChannel& channel, HealthJournal& journal) {
+  const std::optional<PoseRecord> latest = channel.latest();
+  if (!latest) return;
+  const Health h = health_of(*latest);
+  if (auto line = journal.observe(h)) {
+    log_line(HealthJournal::is_warning(h) ? LogPriority::kWarning : LogPriority::kNotice, *line);
+  }
+}
+
+void register_health_state(StatusBoard& board, const PoseChannel& channel, const EstimatorLoop& loop) {
+  auto latest = [&channel] { return channel.latest(); };
+  board.add_text("health", "state", [latest, &loop] {
+    const auto p = latest();
+    if (!loop.initialized() || !p) return std::string(loop.counters().resets.load() > 0 ? "recovering" : "initializing");
+    return std::string(to_string(p->status));
+  });
+  board.add_text("health", "cause", [latest] {
+    const auto p = latest();
+    return p ? std::string(to_string(p->cause)) : std::string("waiting_for_init");
+  });
+  board.add_text("health", "sensors", [latest] {
+    const auto p = latest();
+    return p ? sensor_names(p->cause_sensors) : std::string();
+  });
+  board.add_text("health", "summary", [latest] {
+    const auto p = latest();
+    return p ? describe(health_of(*p)) : std::string("initializing");
+  });
+}
+
 }  // namespace
 
 int run_daemon(const AppOptions& o) {
-  const sigset_t signals = block_termination_signals();
   DaemonConfig config;
   std::unique_ptr<PoseOutputs> outputs;
   std::optional<CameraIntrinsics> intrinsics;
   try {
+    // Read before SIGTERM is blocked, so that a signal during the (size-bounded) parse still
+    // ends licd at once.
     config = prepare_config(o);
+  } catch (const std::exception& e) {
+    log_line(LogPriority::kError, std::string("licd: ") + e.what());
+    return 1;
+  }
+  // SIGTERM/SIGINT/SIGHUP are blocked in every thread (the mask is inherited) and taken by the
+  // main loop with sigtimedwait: no async handler, a clean, ordered shutdown (process_control.hpp).
+  const sigset_t signals = block_daemon_signals();
+  std::vector<std::unique_ptr<ResourceLock>> instance;
+  try {
+    // Before anything opens a device, port or socket: a second instance stops here, and never
+    // takes (or deletes) the first one's status socket.
+    instance = claim_instance(config, o.replay_dir.empty());
     if (!o.replay_dir.empty()) {
       restrict_to_recording(config, o.replay_dir, source_options(o));
       apply_source_calibration(config, o.replay_dir, source_options(o));
     }
     if (config.camera.enabled) intrinsics = camera_intrinsics_for(config, o);
     outputs = std::make_unique<PoseOutputs>(config);
+  } catch (const config::ConfigError& e) {  // restarting cannot help (RestartPreventExitStatus=)
+    log_line(LogPriority::kError, std::string("licd: ") + e.what());
+    return kExitConfigError;
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
-    return 1;
+    return kExitFailure;
   }
   if (config.realtime.lock_memory) {
     const std::string err = lock_all_memory();
@@ -187,6 +237,7 @@ int run_daemon(const AppOptions& o) {
     std::unique_ptr<LiveCamera> camera;
     std::unique_ptr<CameraThread> tracker;
     std::unique_ptr<ReplaySource> replay;
+    RecordingWatch recording_watch;
 
     register_queue_status(board, "queues.imu", queues.imu);
     register_queue_status(board, "queues.imu_poses", queues.imu_poses);
@@ -195,6 +246,7 @@ int run_daemon(const AppOptions& o) {
     register_queue_status(board, "queues.camera_features", queues.features);
     register_health(board, health);
     loop.register_status(board);
+    register_health_state(board, channel, loop);
     poses.register_status(board);
     outputs->register_status(board);
     output_threads.register_status(board);
@@ -207,10 +259,14 @@ int run_daemon(const AppOptions& o) {
 
     if (!o.replay_dir.empty()) {
       replay = std::make_unique<ReplaySource>(config, ReplayOptions{o.replay_dir, o.speed, o.loops, source_options(o)}, queues, health);
+      if (tracker) replay->set_camera_damage(&tracker->damage());
       replay->register_status(board);
       replay->start();
     } else {
-      if (!o.record_dir.empty()) recorder = open_recorder(config, o.record_dir);
+      if (!o.record_dir.empty()) {
+        recorder = open_recorder(config, o.record_dir);
+        recording_watch.register_status(board, *recorder);
+      }
       if (config.lidar.enabled) {
         lidar = std::make_unique<LiveLidar>(config, queues, health, recorder.get());
         lidar->register_status(board);
@@ -228,19 +284,31 @@ int run_daemon(const AppOptions& o) {
     std::string status_error;
     auto status = StatusServer::open(config.status_socket, [&board] { return board.to_json(); }, status_error);
     if (!status) log_line(LogPriority::kWarning, "status socket: " + status_error);
-    notifier.ready("sensors up");
+    // READY=1: licd is up; STATUS= says how the sensors are, and follows them (a missing IMU
+    // is not "sensors up").
+    std::string sensor_status = replay ? "replaying " + o.replay_dir : sensor_summary(config, health, monotonic_now_ns());
+    notifier.ready(sensor_status);
     log_line(LogPriority::kInfo, std::string("licd: running") + (replay ? " (replay of " + o.replay_dir + ")" : ""));
 
     const auto watchdog = SystemdNotifier::watchdog_interval();
     std::int64_t next_ping = 0;
     RateLimiter health_log(10, 1'000'000'000);
+    HealthJournal journal;
     for (;;) {
       if (status) status->serve(kTickMs);
       else std::this_thread::sleep_for(std::chrono::milliseconds(kTickMs));
-      if (termination_requested(signals)) break;
+      const int signal = take_signal(signals);
+      if (signal == SIGHUP) on_hangup(recorder.get());
+      else if (signal != 0) break;
       queues.wake();  // keeps the estimator loop's heartbeat going while sensors are silent
       watch_health(health, config, health_log);
+      if (recorder) recording_watch.check(*recorder);
+      journal_health(channel, journal);
       const std::int64_t now = monotonic_now_ns();
+      if (!replay) {
+        std::string now_status = sensor_summary(config, health, now);
+        if (now_status != sensor_status) notifier.status(sensor_status = std::move(now_status));
+      }
       if (watchdog && now >= next_ping && heartbeat.healthy(now, kHeartbeatMaxAgeNs)) {
         notifier.watchdog();
         next_ping = now + std::chrono::duration_cast<std::chrono::nanoseconds>(*watchdog).count() / 2;
@@ -251,11 +319,21 @@ int run_daemon(const AppOptions& o) {
     imu.reset();    // drivers first, then the camera front end, then the loop drains the queues
     lidar.reset();
     camera.reset();
+    std::vector<std::string> replay_damage;
+    if (replay) {
+      replay->stop();
+      replay_damage = replay->damage();
+    }
     replay.reset();
     tracker.reset();
     loop.stop(/*drain=*/true);
     poses.stop(/*drain=*/true);
-    if (recorder) recorder->close();
+    bool recording_failed = false;
+    if (recorder) {
+      recorder->close();
+      recording_watch.check(*recorder);
+      recording_failed = recorder->failed();
+    }
     const EstimatorLoopCounters& n = loop.counters();
     std::fprintf(stderr, "<6>licd: stopped; %llu IMU samples, %llu LiDAR sweeps, %llu camera frames fed; %llu updates "
                  "(%llu LiDAR, %llu camera), %llu re-initializations, %llu poses (%llu coalesced by the outputs)\n",
@@ -268,11 +346,16 @@ int run_daemon(const AppOptions& o) {
     const LatencyHistogram& lat = poses.ingest_to_send();
     std::fprintf(stderr, "<6>licd: latency IMU sample -> pose sent: %llu samples, p50 %.0f us, p99 %.0f us, max %.0f us\n",
                  static_cast<unsigned long long>(lat.count()), lat.quantile_us(0.5), lat.quantile_us(0.99), lat.max_us());
+    if (!o.replay_dir.empty()) return report_replay(o.replay_dir, replay_damage, n.imu_fed.load());
+    if (recording_failed) {
+      log_line(LogPriority::kError, "licd: the recording in " + o.record_dir + " stopped early: " + recorder->error());
+      return kExitFailure;
+    }
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
-    return 1;
+    return kExitFailure;
   }
-  return 0;
+  return kExitOk;
 }
 
 int run_status(const std::string& socket_path) {
@@ -280,10 +363,10 @@ int run_status(const std::string& socket_path) {
   const auto json = query_status(socket_path, 1000, error);
   if (!json) {
     std::cerr << "licd status: " << error << "\n";
-    return 1;
+    return kExitFailure;
   }
   std::cout << *json << "\n";
-  return 0;
+  return kExitOk;
 }
 
 }  // namespace licd::daemon

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "licd/core/camera_model.hpp"
 #include "licd/daemon/daemon_config.hpp"
 
 namespace licd::daemon {
@@ -19,13 +20,17 @@ struct AppOptions {
   std::string trajectory_out; // --trajectory-out FILE: TUM lines of the filter updates
 };
 
-// Loads a daemon configuration (config/licd.yaml) or an estimator-only one (the keys of
-// config/estimator/*.yaml, as lic-sim writes next to a recording): a file without any of the
-// daemon's top-level sections is taken as the `estimator:` section of a default daemon config.
-// Throws config::ConfigError naming the key.
-DaemonConfig load_licd_config(const std::string& file);
+// load_licd_config (daemon_config.hpp) reads --config.
 
+// The live camera's intrinsics from sensors.camera.calibration (Kalibr camchain, entry
+// sensors.camera.name). Throws config::ConfigError naming that key.
+CameraIntrinsics live_camera_intrinsics(const DaemonConfig& config);
+
+// Return exit statuses (licd/daemon/exit_status.hpp): a configuration error is kExitConfigError.
 int run_daemon(const AppOptions& options);
 int run_status(const std::string& socket_path);
+// `licd check-config FILE`: loads FILE as the daemon would and checks the files it names;
+// prints "FILE: configuration OK" (stdout) or every error (stderr, one per line).
+int run_check_config(const std::string& file);
 
 }  // namespace licd::daemon

@@ -11,18 +11,18 @@ RecordingDecoder::RecordingDecoder(const recording::SourceContents& contents, Me
   if (sinks_.camera && contents.cameras.empty()) throw std::runtime_error(what + " has no camera");
   if (sinks_.lidar) {
     if (!contents.lidar) throw std::runtime_error(what + " has no lidar");
-    lidar_ = std::make_unique<LidarInput>(contents.lidar_data_port, contents.lidar_position_port, sinks_.lidar);
+    lidar_ = std::make_unique<LidarInput>(contents.lidar_data_port, contents.lidar_position_port, sinks_.lidar,
+                                          sinks_.lidar_time);
   }
 }
 
-void RecordingDecoder::push(recording::Event& ev) {
+bool RecordingDecoder::push(recording::Event& ev) {
   switch (ev.kind) {
     case recording::Event::ImuSerial:
       if (sinks_.imu) imu_.push(ev.bytes, ev.arrival_ns, sinks_.imu);
       break;
     case recording::Event::LidarUdp:
-      if (lidar_) lidar_->push(ev);
-      break;
+      return lidar_ ? lidar_->push(ev) : true;
     case recording::Event::CameraImage:
       if (sinks_.camera) sinks_.camera(ev.frame);
       break;
@@ -33,6 +33,7 @@ void RecordingDecoder::push(recording::Event& ev) {
       if (sinks_.lidar) sinks_.lidar(ev.sweep);
       break;
   }
+  return true;
 }
 
 void RecordingDecoder::finish() {

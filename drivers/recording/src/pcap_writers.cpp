@@ -1,11 +1,14 @@
 #include "licd/drivers/recording/pcap_writers.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
 
+#include "licd/drivers/common/file_modes.hpp"
 #include "pcap_file.hpp"
 
 namespace licd::recording {
@@ -86,6 +89,12 @@ PcapFile::PcapFile(const std::filesystem::path& path, int link_type,
     : path_(path), monotonic_to_realtime_ns_(monotonic_to_realtime_ns) {
   pcap_ = pcap_open_dead_with_tstamp_precision(link_type, kSnapLength, PCAP_TSTAMP_PRECISION_NANO);
   if (pcap_ == nullptr) throw std::runtime_error("pcap: cannot create a writer for " + path.string());
+  try {
+    create_file_with_mode(path);  // pcap_dump_open keeps the mode: 0640 whatever the umask
+  } catch (const std::exception& e) {
+    pcap_close(pcap_);
+    throw std::runtime_error(std::string("pcap: ") + e.what());
+  }
   dumper_ = pcap_dump_open(pcap_, path.c_str());
   if (dumper_ == nullptr) {
     const std::string error = pcap_geterr(pcap_);
@@ -121,12 +130,18 @@ bool PcapFile::write(const timeval& ts, std::span<const std::uint8_t> record) {
   header.caplen = static_cast<bpf_u_int32>(record.size());
   header.len = header.caplen;
   pcap_dump(reinterpret_cast<u_char*>(dumper_), &header, record.data());
+  if (std::ferror(pcap_dump_file(dumper_)) != 0) note_io_error();
   return true;
+}
+
+void PcapFile::note_io_error() {
+  if (io_error_.empty()) io_error_ = path_.filename().string() + ": " + std::strerror(errno);
 }
 
 void PcapFile::flush() {
   if (dumper_ == nullptr) return;
   if (pcap_dump_flush(dumper_) != 0 || std::ferror(pcap_dump_file(dumper_)) != 0) {
+    note_io_error();
     throw std::runtime_error("pcap: I/O error writing " + path_.string());
   }
 }
@@ -134,6 +149,7 @@ void PcapFile::flush() {
 void PcapFile::close() {
   if (dumper_ == nullptr) return;
   const bool failed = pcap_dump_flush(dumper_) != 0 || std::ferror(pcap_dump_file(dumper_)) != 0;
+  if (failed) note_io_error();
   pcap_dump_close(dumper_);
   pcap_close(pcap_);
   dumper_ = nullptr;
@@ -167,6 +183,7 @@ void UdpPcapWriter::write(std::int64_t arrival_ns, const Endpoint& src, const En
 }
 
 void UdpPcapWriter::flush() { file_->flush(); }
+std::string UdpPcapWriter::io_error() const { return file_->io_error(); }
 void UdpPcapWriter::close() { file_->close(); }
 
 // ---- SerialCaptureWriter ----
@@ -196,6 +213,7 @@ void SerialCaptureWriter::write(std::int64_t arrival_ns, std::span<const std::ui
 }
 
 void SerialCaptureWriter::flush() { file_->flush(); }
+std::string SerialCaptureWriter::io_error() const { return file_->io_error(); }
 void SerialCaptureWriter::close() { file_->close(); }
 
 }  // namespace licd::recording

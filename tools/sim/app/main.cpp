@@ -13,6 +13,7 @@
 #include "licd/sim/live.hpp"
 #include "licd/sim/outputs.hpp"
 #include "licd/sim/scenario.hpp"
+#include "licd/version.hpp"
 
 namespace {
 
@@ -50,6 +51,7 @@ void print_fault_counts(const licd::sim::Simulation::Counts& c) {
 
 int main(int argc, char** argv) {
   CLI::App app{"lic-sim: simulated VLP-16, Xsens MTi and camera with ground truth"};
+  app.set_version_flag("--version", licd::version_text("lic-sim"));
   licd::sim::SimConfig config;
   std::string out_dir;
   std::string trajectory;

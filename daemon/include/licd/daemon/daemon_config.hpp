@@ -12,6 +12,8 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/config/map_reader.hpp"
+#include "licd/daemon/body_frame.hpp"
+#include "licd/daemon/health.hpp"
 
 namespace licd::daemon {
 
@@ -74,6 +76,9 @@ struct UdpOutputConfig {
   PoseFormat format = PoseFormat::kBinary;
   int multicast_ttl = 1;
   std::string multicast_interface;
+  // HMAC-SHA256 trailer on every datagram (binary only; docs/pose-protocol.md): a 0600 key
+  // file or credential:NAME ($CREDENTIALS_DIRECTORY/NAME). Empty: unauthenticated.
+  std::string auth_key;
 };
 
 // A MAVLink companion link (docs/autopilots.md): ODOMETRY (and optionally the VISION_*
@@ -127,6 +132,9 @@ struct DaemonConfig {
   ImuConfig imu;
   LidarConfig lidar;
   CameraConfig camera;
+  // The rig as the estimator uses it (estimator_config's calibration priors and noise): the
+  // `extrinsics:` / `noise:` keys written, else the `estimator:` values or defaults.
+  YAML::Node rig{YAML::NodeType::Map};  // the `extrinsics:` / `noise:` sections as written
   Extrinsic lidar_extrinsic;   // I -> L
   Extrinsic camera_extrinsic;  // I -> C
   NoiseConfig noise;
@@ -139,14 +147,28 @@ struct DaemonConfig {
   std::string status_socket = "/run/licd/status.sock";
   double sensor_timeout_s = 0.5;  // a silent sensor is reported lost after this long
   double contribution_window_s = 1.0;  // records' sensor bits: updates this recent contributed
+  HealthLimits health;  // `health:` monitors and state machine (docs/health.md)
+  BodyFrame output_frame;  // `output_frame:` T_ItoB: the frame every output reports
+
 };
 
 // Throws config::ConfigError listing every problem.
 DaemonConfig parse_daemon_config(const YAML::Node& root);
-// Reads a YAML file; unreadable files and syntax errors are ConfigError (path = file name).
+// Applies the `extrinsics:` / `noise:` sections again, onto an estimator_config that was
+// replaced after parsing (a replay source's calibration as the estimator's defaults): the
+// operator's rig values still win. Throws config::ConfigError (as parsing would have).
+void reapply_rig_sections(DaemonConfig& c);
+// Reads a YAML file; unreadable files, directories, files larger than config::kMaxConfigBytes
+// (refused unparsed) and syntax errors are ConfigError (path = file name).
 YAML::Node load_yaml_file(const std::string& file);
 // load_yaml_file + parse_daemon_config.
 DaemonConfig load_daemon_config(const std::string& file);
+// Loads a daemon configuration (config/licd.yaml) or an estimator-only one (the keys of
+// config/estimator/*.yaml, as lic-sim writes next to a recording): a file without any of the
+// daemon's top-level sections is taken as the `estimator:` section of a default daemon config,
+// whose sensor switches are then the file's camera.enabled / lidar.enabled. licd and
+// lic-replay read their --config with it. Throws config::ConfigError naming the key.
+DaemonConfig load_licd_config(const std::string& file);
 
 // "HOST:PORT" or "[v6addr]:PORT" as given on the command line; nullopt if malformed.
 struct HostPort {

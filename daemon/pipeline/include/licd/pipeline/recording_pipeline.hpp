@@ -12,6 +12,7 @@
 
 #include "licd/core/estimator/config.hpp"
 #include "licd/core/estimator/estimator.hpp"
+#include "licd/daemon/health.hpp"
 #include "licd/drivers/recording/replay_source.hpp"
 #include "licd/pipeline/camera_front_end.hpp"
 #include "licd/pipeline/recording_decoder.hpp"
@@ -46,10 +47,15 @@ class RecordingPipeline {
   const StageTimes& times() const { return times_; }
   std::uint64_t frames_rejected() const { return camera_ ? camera_->rejected() : 0; }
   const LidarInput* lidar() const { return decoder_->lidar(); }
+  // Sweeps not fused: they overlapped the previous one (SweepOrderMonitor, docs/health.md).
+  std::uint64_t sweeps_rejected_order() const { return sweep_order_.rejected(); }
   const recording::ReplaySource& source() const { return *source_; }
+  const recording::ReaderStats& reader_stats() const { return source_->stats(); }
+  std::uint64_t imu_samples() const { return imu_samples_; }
 
  private:
   void on_frame(const CameraFrame& frame);
+  void on_sweep(LidarSweep& sweep);
 
   estimator::EstimatorConfig config_;
   std::unique_ptr<recording::ReplaySource> source_;
@@ -59,6 +65,8 @@ class RecordingPipeline {
   const ResultSink* sink_ = nullptr;  // valid during run()
   TrackingSink tracking_sink_;
   StageTimes times_;
+  std::uint64_t imu_samples_ = 0;
+  daemon::SweepOrderMonitor sweep_order_;
 };
 
 // The source's calibration (camera-IMU extrinsics, IMU noise densities) as the defaults that
