@@ -312,7 +312,7 @@ ReplaySource::ReplaySource(const DaemonConfig& config, ReplayOptions options, Se
 }
 
 void ReplaySource::open_pass() {
-  reader_ = recording::open_replay_source(options_.dir);  // images checked against the camera's size
+  reader_ = recording::open_replay_source(options_.dir, options_.source);  // images checked against the camera's size
   camera_reported_ = {};
   pipeline::MeasurementSinks sinks;
   sinks.imu = [this](const ImuSample& s) {

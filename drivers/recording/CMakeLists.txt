@@ -1,5 +1,6 @@
 # licd_recording: recording directories (manifest, pcap streams, EuRoC images) and replay
-# sources (licd recordings, EuRoC/TUM-VI datasets) behind one interface (replay_source.hpp).
+# sources (licd recordings, EuRoC/TUM-VI datasets, ROS bags: bag_source.hpp, containers in
+# licd_bag) behind one interface (replay_source.hpp).
 find_package(Threads REQUIRED)
 add_library(licd_recording STATIC
   src/manifest.cpp
@@ -9,10 +10,11 @@ add_library(licd_recording STATIC
   src/euroc_dataset.cpp
   src/euroc_source.cpp
   src/recorder.cpp
+  src/bag_source.cpp
 )
 add_library(licd::recording ALIAS licd_recording)
 target_include_directories(licd_recording PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(licd_recording PUBLIC licd::core licd::driver_common licd::camera_io yaml-cpp
+target_link_libraries(licd_recording PUBLIC licd::core licd::driver_common licd::camera_io licd::bag yaml-cpp
                                      PRIVATE PkgConfig::PCAP Threads::Threads)
 licd_set_warnings(licd_recording)
 

@@ -1,4 +1,5 @@
-// The only place the EuRoC code touches OpenCV and libpng: image encode/decode (PNG, PGM).
+// The only place the EuRoC and bag code touch OpenCV and libpng: image encode/decode (PNG, PGM,
+// and JPEG from bags).
 // PNGs are decoded with libpng's simplified API, which reports errors in the png_image (never
 // on stderr, unlike OpenCV's PNG reader with libpng's default handler), after check_png_bytes
 // has refused damaged files and sizes from the header.
@@ -9,8 +10,10 @@
 
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "licd/drivers/camera/euroc.hpp"
+#include "licd/drivers/camera/image_decode.hpp"
 #include "licd/drivers/camera/image_check.hpp"
 #include "gray_mat.hpp"
 
@@ -96,5 +99,29 @@ DecodedImage read_gray_image_checked(const std::filesystem::path& file, Expected
 }
 
 GrayImage read_gray_image(const std::filesystem::path& file) { return read_gray_image_checked(file).image; }
+
+GrayImage decode_gray_image(std::span<const std::uint8_t> encoded) {
+  if (encoded.empty()) return {};
+  cv::Mat mat;
+  try {
+    // imdecode only reads the buffer; the cast satisfies its non-const Mat header.
+    const cv::Mat buffer(1, static_cast<int>(encoded.size()), CV_8UC1, const_cast<std::uint8_t*>(encoded.data()));
+    mat = cv::imdecode(buffer, cv::IMREAD_GRAYSCALE);
+  } catch (const cv::Exception&) {
+    return {};
+  }
+  if (mat.empty() || mat.type() != CV_8UC1) return {};
+  return gray_image_from_mat(mat);
+}
+
+GrayImage gray_from_color(int width, int height, std::size_t step, std::span<const std::uint8_t> pixels,
+                          bool bgr) {
+  if (width <= 0 || height <= 0 || step < static_cast<std::size_t>(width) * 3) return {};
+  if (pixels.size() < step * static_cast<std::size_t>(height - 1) + static_cast<std::size_t>(width) * 3) return {};
+  const cv::Mat color(height, width, CV_8UC3, const_cast<std::uint8_t*>(pixels.data()), step);
+  cv::Mat gray;
+  cv::cvtColor(color, gray, bgr ? cv::COLOR_BGR2GRAY : cv::COLOR_RGB2GRAY);
+  return gray_image_from_mat(gray);
+}
 
 }  // namespace licd::camera
