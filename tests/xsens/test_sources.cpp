@@ -11,6 +11,7 @@
 #include <array>
 #include <atomic>
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -322,6 +323,28 @@ TEST(SerialSource, ConfiguresTheDeviceOnConnect) {
   EXPECT_EQ(st.configure_failures, 0u);
   EXPECT_EQ(st.stream.imu.inertial_steps_back, 0u);
   fs::remove_all(dir);
+}
+
+// Exclusive serial access (issue 15): a device another process has locked is refused, naming
+// it, and the port is free again once its holder closes it.
+TEST(SerialPortTest, RefusesADeviceAnotherProcessHoldsAndOpensItOnceReleased) {
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  ASSERT_GE(master, 0);
+  ASSERT_EQ(::grantpt(master), 0);
+  ASSERT_EQ(::unlockpt(master), 0);
+  const std::string device = ::ptsname(master);
+  SerialPortOptions options;
+  options.device = device;
+  options.low_latency = false;
+
+  SerialPort first(options);
+  ASSERT_TRUE(first.open()) << first.error();
+  SerialPort second(options);
+  EXPECT_FALSE(second.open());
+  EXPECT_NE(second.error().find(device + ": in use by another process"), std::string::npos) << second.error();
+  first.close();
+  EXPECT_TRUE(second.open()) << second.error();
+  ::close(master);
 }
 
 }  // namespace

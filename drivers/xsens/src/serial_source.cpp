@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <linux/serial.h>
 #include <poll.h>
+#include <sys/file.h>
 #include <sys/ioctl.h>
 #include <termios.h>
 #include <time.h>
@@ -56,11 +57,25 @@ bool SerialPort::open() {
     error_ = options_.device + ": " + ec.message();
     return false;
   }
-  if (!configure()) {
+  if (!claim_exclusive() || !configure()) {
     close();
     return false;
   }
   try_low_latency();
+  return true;
+}
+
+// One reader per device, as gpsd does: an flock on the device (held until close; the kernel
+// drops it when the holder dies) refuses a second licd, or any tool that locks the tty, even
+// as root; TIOCEXCL then refuses further open()s by unprivileged processes. Not every tty
+// driver honours TIOCEXCL, so it is best effort.
+bool SerialPort::claim_exclusive() {
+  const int fd = impl_->port.native_handle();
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    error_ = options_.device + ": in use by another process (the device is locked: " + std::strerror(errno) + ")";
+    return false;
+  }
+  ::ioctl(fd, TIOCEXCL);
   return true;
 }
 

@@ -34,7 +34,8 @@ class SerialPort : public ByteTransport {
   SerialPort(const SerialPort&) = delete;
   SerialPort& operator=(const SerialPort&) = delete;
 
-  // Opens and configures the port. False with a reason in error() on failure.
+  // Opens the port for this process alone (flock + TIOCEXCL) and configures it. False with a
+  // reason in error() on failure, e.g. when another process holds the device.
   bool open();
   void close();
   bool is_open() const;
@@ -49,6 +50,7 @@ class SerialPort : public ByteTransport {
                                        std::chrono::milliseconds timeout) override;
 
  private:
+  bool claim_exclusive();
   bool configure();
   void try_low_latency();
 
