@@ -189,9 +189,12 @@ int run_daemon(const AppOptions& o) {
     // Read before SIGTERM is blocked, so that a signal during the (size-bounded) parse still
     // ends licd at once.
     config = prepare_config(o);
+  } catch (const config::ConfigError& e) {  // restarting cannot help (RestartPreventExitStatus=)
+    log_line(LogPriority::kError, std::string("licd: ") + e.what());
+    return kExitConfigError;
   } catch (const std::exception& e) {
     log_line(LogPriority::kError, std::string("licd: ") + e.what());
-    return 1;
+    return kExitFailure;
   }
   // SIGTERM/SIGINT/SIGHUP are blocked in every thread (the mask is inherited) and taken by the
   // main loop with sigtimedwait: no async handler, a clean, ordered shutdown (process_control.hpp).

@@ -24,6 +24,8 @@ import canmatrix.formats  # noqa: E402
 warnings.simplefilter("ignore")
 LINE = re.compile(r"^\((\d+\.\d+)\) (\S+) ([0-9A-F]+)(##|#)([0-9A-F]*)$")
 TRACKING = 1
+DEGRADED = 2
+CAUSE_DEGENERATE = 11  # config/licd.dbc, Cause
 
 
 def read_candump(path):
@@ -210,8 +212,15 @@ class Checker:
         tracked = states[first:]
         self.expect(len(tracked) > 0.8 * (duration_s - 2.5) / 0.02,
                     f"{len(tracked)} cycles from the first tracking one on, for {duration_s} s")
-        self.expect(tracked.count(TRACKING) >= 0.95 * len(tracked), f"states after tracking began: {set(tracked)}")
         rows = [d for _, d in fd[first:]]
+        # LiDAR-only start-up in the room: until planes of three normals are in the window the
+        # health truthfully says degraded, cause degenerate (docs/health.md); anything else
+        # after tracking began is a fault.
+        degenerate = [int(d["State"]) == DEGRADED and int(d["Cause"]) == CAUSE_DEGENERATE for d in rows]
+        print(f"degraded (degenerate) in {sum(degenerate)} of {len(rows)} cycles after tracking began")
+        self.expect(sum(s == TRACKING or g for s, g in zip(tracked, degenerate)) >= 0.95 * len(tracked),
+                    f"states after tracking began: {set(tracked)}")
+        self.expect(tracked[-1] == TRACKING, f"final state {tracked[-1]}, not tracking")
         self.expect(all(int(d["SensorImu"]) == 1 and int(d["SensorCamera"]) == 0 for d in rows),
                     "sensor flags: IMU not always set or the (disabled) camera set")
         # The LiDAR bit marks a pose whose filter had a LiDAR update within the contribution
