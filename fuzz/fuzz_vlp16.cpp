@@ -3,6 +3,7 @@
 //
 // Input: a sequence of records [port selector][length hi][length lo][payload...]; selector
 // % 3 picks the data port, the position port or "unknown" (raw-file classification by size).
+#include <array>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
@@ -14,12 +15,22 @@ namespace {
 
 using namespace licd::vlp16;
 
+// Every accepted packet re-encodes to its bytes, but for the parser's two normalizations:
+// azimuth 36000 (real firmware at the wrap) reads as 0, and a block with an out-of-range
+// azimuth is blanked (such packets are not compared).
 void check_round_trip(std::span<const std::uint8_t> payload) {
   RawDataPacket raw;
-  if (parse_data_packet(payload, raw) != ParseStatus::Ok) return;
+  if (parse_data_packet(payload, raw) != ParseStatus::Ok || raw.rejected_blocks != 0) return;
+  std::array<std::uint8_t, kDataPacketSize> expected{};
+  std::memcpy(expected.data(), payload.data(), kDataPacketSize);
+  constexpr std::size_t kBlockBytes = 100;  // flag (2), azimuth (2), 32 returns x 3
+  for (std::size_t b = 0; b < kBlocksPerPacket; ++b) {
+    std::uint8_t* azimuth = expected.data() + b * kBlockBytes + 2;
+    if ((azimuth[0] | (azimuth[1] << 8)) == 36000) azimuth[0] = azimuth[1] = 0;
+  }
   std::array<std::uint8_t, kDataPacketSize> again{};
   encode_data_packet(raw, again);
-  if (std::memcmp(again.data(), payload.data(), kDataPacketSize) != 0) std::abort();
+  if (std::memcmp(again.data(), expected.data(), kDataPacketSize) != 0) std::abort();
 }
 
 }  // namespace

@@ -126,6 +126,17 @@ TEST(ImageCheck, AHugeDeclaredSizeIsRefusedFromTheHeader) {
   EXPECT_EQ(check_png_bytes(Bytes(png.begin(), png.begin() + 24), {752, 480}).damage, ImageDamage::kWrongSize);
 }
 
+// Found by fuzz_image_check: a file cut inside the IHDR's width and height was read past its
+// end. Every cut of the header is truncated, read only within the bytes given (ASan in fuzz/).
+TEST(ImageCheck, AFileCutInsideTheHeaderIsTruncated) {
+  const Bytes header = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n', 0, 0, 0, 13, 'I', 'H', 'D', 'R',
+                        0, 0, 0x02, 0xf0, 0, 0, 0x01, 0xe0};  // 752 x 480
+  for (std::size_t cut = 8 + 12; cut < header.size(); ++cut) {
+    const std::vector<std::uint8_t> bytes(header.begin(), header.begin() + static_cast<std::ptrdiff_t>(cut));
+    EXPECT_EQ(check_png_bytes(bytes, {752, 480}).damage, ImageDamage::kTruncated) << "cut at " << cut;
+  }
+}
+
 TEST(ImageCheck, PgmHeaderAndPixelCount) {
   Bytes pgm = {'P', '5', '\n', '#', ' ', 'c', '\n', '4', ' ', '2', '\n', '2', '5', '5', '\n'};
   EXPECT_EQ(check_pgm_bytes(pgm).damage, ImageDamage::kTruncated);

@@ -120,6 +120,11 @@ ImageCheck check_png_bytes(std::span<const std::uint8_t> bytes, ExpectedImageSiz
     if (chunk == 0 && (std::strcmp(type, "IHDR") != 0 || length != 13)) {
       return damaged(ImageDamage::kCorrupt, "the first chunk is not a 13-byte IHDR");
     }
+    // The size is checked from the header alone (before the chunk is known to be complete),
+    // so only its width and height need to be there.
+    if (chunk == 0 && bytes.size() - pos < 16) {
+      return damaged(ImageDamage::kTruncated, "ends at byte " + std::to_string(bytes.size()) + " inside the IHDR chunk");
+    }
     if (chunk == 0 && !size_acceptable(check, read_be32(p + 8), read_be32(p + 12), expected)) {
       return check;  // refused from the header: nothing else is read, nothing allocated
     }

@@ -80,6 +80,14 @@ DecodedImage decode_gray_image(std::span<const std::uint8_t> bytes, std::string_
   if (out.image.empty()) {
     out.check.damage = ImageDamage::kCorrupt;
     out.check.detail = error.empty() ? std::string("the decoder failed") : "the decoder failed: " + error;
+  } else if (out.image.width != out.check.width || out.image.height != out.check.height) {
+    // The decoder read the header otherwise than the check did (PGM comments, found by
+    // fuzz_image_check): the size that was checked is the one that counts.
+    out.check.damage = ImageDamage::kCorrupt;
+    out.check.detail = "the decoder read " + std::to_string(out.image.width) + "x" + std::to_string(out.image.height) +
+                       " pixels, the header declares " + std::to_string(out.check.width) + "x" +
+                       std::to_string(out.check.height);
+    out.image = {};
   }
   return out;
 }
